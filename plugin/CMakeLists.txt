@@ -14,6 +14,8 @@ set(APVT_CORE_SOURCES
   src/api.cpp
   src/clock.cpp
   src/baro.cpp
+  src/smoothing.cpp
+  src/displacement.cpp
 )
 add_library(apvt_core STATIC ${APVT_CORE_SOURCES})
 target_include_directories(apvt_core

@@ -1,4 +1,5 @@
 // C API facade over apvt::Engine: converts the plain structs, validates input, never throws.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -159,15 +160,28 @@ apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *
   ep.time = apvt::GpsTime{in->week, in->tow_s};
   for (uint32_t i = 0; i < in->n_obs; ++i) {
     const apvt_observation &o = in->obs[i];
-    apvt::SatObs so;
-    so.sat = {to_sys(o.system), o.prn};
+    const apvt::SatId sat{to_sys(o.system), o.prn};
+    // One SatObs per satellite with every signal given for it, as the RINEX reader builds.
+    auto so = std::find_if(ep.sats.begin(), ep.sats.end(),
+                           [&](const apvt::SatObs &x) { return x.sat == sat; });
+    if (so == ep.sats.end()) {
+      ep.sats.push_back(apvt::SatObs{sat, {}});
+      so = ep.sats.end() - 1;
+    }
     apvt::ObsValue v;
     std::memcpy(v.code.data(), o.code, 3);
     v.code[3] = 0;
     v.value = o.pseudorange_m;  // NaN or absurd values are rejected per satellite by the solver
-    v.lli = o.lli;
-    so.values.push_back(v);
-    ep.sats.push_back(std::move(so));
+    so->values.push_back(v);
+    if (std::isfinite(o.carrier_cycles) && v.code[1] != 0) {
+      // The carrier of the same signal ("L1C" for "C1C"), for smoothing and the drift's
+      // stillness test; the loss-of-lock bits belong to it.
+      apvt::ObsValue l = v;
+      l.code[0] = 'L';
+      l.value = o.carrier_cycles;
+      l.lli = o.lli;
+      so->values.push_back(l);
+    }
   }
   apvt::Solution s;
   const apvt_status st = e->engine.solve(ep, s);

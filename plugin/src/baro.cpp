@@ -189,6 +189,8 @@ BaroAltimeter::BaroAltimeter(const BaroConfig &cfg) : cfg_(cfg), cond_(cfg.condi
 void BaroAltimeter::reset() {
   cond_.reset();
   window_.clear();
+  drift_.clear();
+  still_ = 0;
   cal_ = BaroCalibrationEpoch();
   dirty_ = false;
 }
@@ -211,7 +213,18 @@ double BaroAltimeter::age_sigma_m(double age_s) const {
 }
 
 bool BaroAltimeter::calibrate(const GpsTime &t, double gnss_height_m, double gnss_height_sigma_m,
-                              double pdop) {
+                              double pdop, bool stationary) {
+  if (cfg_.drift_window_s > 0.0) {
+    if (!stationary) ++still_;  // moved (or unknown): a new still stretch begins here
+    const BaroSample s = cond_.at(t);
+    if (s.valid && (drift_.empty() || drift_.back().t < t)) {
+      // Height of the sensor against a fixed standard level: only its changes matter.
+      const double z = hypsometric_height_m(s.pressure_pa, s.temperature_k, 101325.0, 288.15, 0.0);
+      drift_.push_back({t, z, still_});
+      while (t - drift_.front().t > cfg_.drift_window_s) drift_.pop_front();
+      dirty_ = true;
+    }
+  }
   if (!(pdop < cfg_.max_pdop) || !std::isfinite(gnss_height_m) ||
       !std::isfinite(gnss_height_sigma_m) || gnss_height_sigma_m < 0.0)
     return false;
@@ -256,7 +269,43 @@ BaroCalibrationEpoch BaroAltimeter::calibration_epoch() const {
   cal_.p0_pa = ref.p_pa;
   cal_.t0_k = ref.t_k;
   cal_.sigma_m = std::sqrt(sum_var / n / n_eff);
+  cal_.drift_mps = drift_slope();
   return cal_;
+}
+
+double BaroAltimeter::drift_slope() const {
+  if (cfg_.drift_window_s <= 0.0 || drift_.size() < 3) return 0.0;
+  // One slope, one offset per still stretch: sum over stretches of the centred sums.
+  double sxx = 0, sxz = 0, still_span_s = 0;
+  const GpsTime ref = drift_.back().t;
+  for (size_t i = 0; i < drift_.size();) {
+    size_t j = i;
+    double mx = 0, mz = 0;
+    for (; j < drift_.size() && drift_[j].still == drift_[i].still; ++j) {
+      mx += drift_[j].t - ref;
+      mz += drift_[j].height_m;
+    }
+    const double n = static_cast<double>(j - i);
+    mx /= n;
+    mz /= n;
+    for (size_t k = i; k < j; ++k) {
+      const double x = (drift_[k].t - ref) - mx;
+      sxx += x * x;
+      sxz += x * (drift_[k].height_m - mz);
+    }
+    still_span_s += drift_[j - 1].t - drift_[i].t;
+    i = j;
+  }
+  if (still_span_s < cfg_.drift_min_span_s || !(sxx > 0.0)) return 0.0;
+  const double slope = sxz / sxx;
+  return std::fabs(slope) <= cfg_.max_drift_mps ? slope : 0.0;
+}
+
+double BaroAltimeter::drift_m(double slope_mps, double age_s) const {
+  // Damped trend: the tendency decays with the persistence time instead of running on.
+  const double tau = cfg_.drift_persistence_s;
+  if (!(tau > 0.0)) return slope_mps * age_s;
+  return slope_mps * tau * (1.0 - std::exp(-age_s / tau));
 }
 
 BaroHeight BaroAltimeter::height(const GpsTime &t) const {
@@ -273,7 +322,7 @@ BaroHeight BaroAltimeter::height(const GpsTime &t) const {
   if (std::isfinite(s.pressure_pa))
     h.height_m =
         hypsometric_height_m(s.pressure_pa, s.temperature_k, c.p0_pa, c.t0_k, c.h0_sensor_m) -
-        cfg_.sensor_above_antenna_m;
+        cfg_.sensor_above_antenna_m - drift_m(c.drift_mps, h.calibration_age_s);
   h.valid = s.valid && std::isfinite(h.height_m);
   return h;
 }

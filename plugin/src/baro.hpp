@@ -185,6 +185,22 @@ struct BaroConfig {
   /// Sigma from calibration age: piecewise linear through (0, 0) and these points (sorted
   /// by age on construction), beyond the last point linear with the last segment's slope.
   std::vector<BaroSigmaPoint> age_sigma = paper_table3_sigma();
+  /// Weather drift: while the receiver stands still (carrier phase says so, see calibrate)
+  /// every change of the barometric height is weather. Over the good epochs of the last
+  /// drift_window_s, those still stretches are fitted with one common slope (each its own
+  /// offset), and the slope is taken off the height after calibration. Weather moves the
+  /// pressure by ~1 hPa (8 m) in hours, mostly as a trend that persists for hours, which the
+  /// paper's constant-P0 model leaves in the aided height. 0 = off (the paper's model).
+  double drift_window_s = 0.0;
+  /// A trend from less still time than this is not trusted (0.1 hPa steps every few minutes).
+  double drift_min_span_s = 1800.0;
+  /// How long a tendency is assumed to go on: the correction after calibration age a is
+  /// slope x tau x (1 - exp(-a / tau)), a damped trend (0 = linear, undamped). Pressure
+  /// tendencies turn within hours; an undamped line extrapolated from one hour overshoots
+  /// when they do (USNO 02:30: -0.4 hPa/h that stopped).
+  double drift_persistence_s = 3600.0;
+  /// Larger slopes are not weather (3 hPa/h is a storm): no drift correction then.
+  double max_drift_mps = 25.0 / 3600.0;
 };
 
 /// The calibration in use: the epoch the aided solver also calibrates the receiver clock
@@ -200,6 +216,7 @@ struct BaroCalibrationEpoch {
   double p0_pa = kNaN;        ///< P0 of eq. 1: the sensor at the anchor epoch
   double t0_k = kNaN;         ///< T0 of eq. 1
   double sigma_m = kNaN;      ///< sigma of H0 from the GNSS height sigma(s)
+  double drift_mps = 0.0;     ///< weather drift of the barometric height (0: none/unknown)
 };
 
 struct BaroHeight {
@@ -220,7 +237,10 @@ class BaroAltimeter {
   /// Called every epoch with a full GNSS fix: gnss_height_m is the antenna's ellipsoidal
   /// height, pdop its PDOP. Calibrates when pdop < max_pdop (NaN never does), the height and
   /// sigma are finite and the conditioned sample at t is valid. Returns whether it did.
-  bool calibrate(const GpsTime &t, double gnss_height_m, double gnss_height_sigma_m, double pdop);
+  /// stationary: the receiver did not move since the previous call, as measured independently
+  /// of the barometer (carrier phase); only used when drift_window_s > 0.
+  bool calibrate(const GpsTime &t, double gnss_height_m, double gnss_height_sigma_m, double pdop,
+                 bool stationary = false);
   /// Antenna ellipsoidal height at t from the conditioned sample at t and the calibration.
   BaroHeight height(const GpsTime &t) const;
   /// The calibration in use (valid = false before the first one).
@@ -252,6 +272,16 @@ class BaroAltimeter {
   BaroConfig cfg_;
   BaroConditioner cond_;
   std::deque<Entry> window_;  ///< good epochs in use (one for LastGoodEpoch)
+  struct DriftPoint {
+    GpsTime t;
+    double height_m;  ///< barometric height against a fixed standard level
+    long still;       ///< which still stretch the point belongs to
+  };
+  std::deque<DriftPoint> drift_;
+  long still_ = 0;
+  double drift_slope() const;
+  /// The drift correction at a calibration age.
+  double drift_m(double slope_mps, double age_s) const;
   mutable BaroCalibrationEpoch cal_;
   mutable bool dirty_ = false;
 };

@@ -80,7 +80,9 @@ apvt_status apvt_config_default(apvt_config *c) {
   c->baro_max_age_s = 3600.0;
   c->baro_max_sample_age_s = 600.0;
   c->baro_sensor_above_antenna_m = 0.0;
-  c->range_bias_carry = 0;
+  c->range_bias_carry = 1;
+  c->carrier_smoothing_s = 600.0;
+  c->baro_drift_window_s = 3600.0;
   return APVT_OK;
 }
 
@@ -111,6 +113,8 @@ apvt_status apvt_config_set(apvt_config *c, const char *key, const char *value) 
   if (k == "PVT.max_speed_mps") return num(c->max_speed_mps, 0.0, 1e5);
   if (k == "PVT.clock_window_s") return num(c->clock_window_s, 1.0, 86400.0);
   if (k == "PVT.clock_max_age_s") return num(c->clock_max_age_s, 1.0, 1e7);
+  if (k == "PVT.carrier_smoothing_s") return num(c->carrier_smoothing_s, 0.0, 86400.0);
+  if (k == "PVT.baro_drift_window_s") return num(c->baro_drift_window_s, 0.0, 86400.0);
   if (k == "PVT.baro_window_s") return num(c->baro_window_s, 1.0, 86400.0);
   if (k == "PVT.baro_max_age_s") return num(c->baro_max_age_s, 1.0, 1e7);
   if (k == "PVT.baro_max_sample_age_s") return num(c->baro_max_sample_age_s, 0.01, 1e6);

@@ -16,6 +16,10 @@ const char *const kKindNames[] = {"endpoint", "mean", "linear"};
 // meaningful (tens of samples), short enough to follow a clock whose behaviour changes.
 constexpr double kNoiseLogSpan_s = 4 * 3600.0;
 constexpr double kReidentify_s = 600.0;
+// Standing still, for the barometer's drift: carrier displacement between trusted epochs within
+// its noise (satellite clocks: ~3 cm in 30 s) plus a creep far below any walking speed.
+constexpr double kStillStep_m = 0.15;
+constexpr double kStillSpeed_mps = 0.005;
 
 BaroConfig baro_config(const apvt_config &c, BaroCalibration policy, double window_s) {
   BaroConfig b;
@@ -25,6 +29,9 @@ BaroConfig baro_config(const apvt_config &c, BaroCalibration policy, double wind
   b.max_calibration_age_s = c.baro_max_age_s;
   b.sensor_above_antenna_m = c.baro_sensor_above_antenna_m;
   b.conditioner.max_sample_age_s = c.baro_max_sample_age_s;
+  b.drift_window_s = c.baro_drift_window_s;
+  // A tendency seen for an hour is taken to last about an hour.
+  b.drift_persistence_s = c.baro_drift_window_s;
   return b;
 }
 
@@ -33,6 +40,7 @@ BaroConfig baro_config(const apvt_config &c, BaroCalibration policy, double wind
 Engine::Engine(const apvt_config &cfg)
     : cfg_(cfg),
       spp_(spp_config_from(cfg)),
+      smoother_(SmootherConfig{cfg.carrier_smoothing_s}),
       baro_last_(baro_config(cfg, BaroCalibration::LastGoodEpoch, cfg.baro_window_s)),
       // "follow": the averaging window is the clock's, so both average the same epochs.
       baro_average_(baro_config(cfg, BaroCalibration::WindowAverage,
@@ -145,7 +153,7 @@ AidingInput Engine::aiding_at(const GpsTime &t) {
   return a;
 }
 
-void Engine::calibrate(const Solution &sol) {
+void Engine::calibrate(const Solution &sol, bool stationary) {
   // Clock per system slot: the first used system's clock, plus the ISB for BDS when mixed.
   const bool gps = std::any_of(sol.sats.begin(), sol.sats.end(),
                                [](const SatUse &u) { return u.used && u.sat.sys == Sys::GPS; });
@@ -168,8 +176,8 @@ void Engine::calibrate(const Solution &sol) {
   const Geodetic g = geodetic_from_ecef(sol.position_m);
   const Eigen::Matrix3d R = enu_rotation(g);
   const double sigma_u = std::sqrt(std::max(0.0, (R * sol.covariance_m2 * R.transpose())(2, 2)));
-  baro_last_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop);
-  baro_average_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop);
+  baro_last_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop, stationary);
+  baro_average_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop, stationary);
   last_calibration_ = sol.time;
   for (const SatUse &u : sol.sats) {
     if (!u.used || !std::isfinite(u.residual_m)) continue;
@@ -187,12 +195,27 @@ apvt_status Engine::solve(const ObsEpoch &epoch, Solution &sol) {
   have_last_ = true;
   last_time_ = epoch.time;
   const AidingInput aid = aiding_at(epoch.time);
-  sol = solve_spp(epoch, nav_, spp_, last_position_m_, have_met_ ? &met_ : nullptr,
+  const ObsEpoch *input = &epoch;
+  ObsEpoch smoothed;
+  if (smoother_.enabled()) {
+    smoothed = epoch;
+    smoother_.apply(smoothed, spp_);
+    input = &smoothed;
+  }
+  sol = solve_spp(*input, nav_, spp_, last_position_m_, have_met_ ? &met_ : nullptr,
                   cfg_.aiding ? &aid : nullptr);
   if (sol.mode != SolutionMode::None) last_position_m_ = sol.position_m;
+  smoother_.observe(sol);
   // Only self-contained fixes with good geometry calibrate the aiding (the paper's PDOP < 6);
   // an aided fix feeding its own aids would close the loop on their errors.
-  if (sol.mode == SolutionMode::Full && sol.valid && cfg_.aiding) calibrate(sol);
+  if (sol.mode == SolutionMode::Full && sol.valid && cfg_.aiding) {
+    bool stationary = false;
+    Eigen::Vector3d delta_m;
+    if (cfg_.baro_drift_window_s > 0 && displacement_.update(*input, sol, spp_, delta_m))
+      stationary = delta_m.norm() <= kStillStep_m + kStillSpeed_mps * (sol.time - last_trusted_);
+    last_trusted_ = sol.time;
+    calibrate(sol, stationary);
+  }
   if (sol.valid) {
     have_prior_ = true;
     prior_time_ = sol.time;

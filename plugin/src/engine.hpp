@@ -14,6 +14,8 @@
 #include "baro.hpp"
 #include "clock.hpp"
 #include "config.hpp"
+#include "displacement.hpp"
+#include "smoothing.hpp"
 #include "spp.hpp"
 
 namespace apvt {
@@ -51,13 +53,16 @@ class Engine {
 
  private:
   AidingInput aiding_at(const GpsTime &t);
-  void calibrate(const Solution &sol);
+  void calibrate(const Solution &sol, bool stationary);
   void choose_predictor();
   ClockPredictor &predictor(int slot) { return *clocks_[chosen_][slot]; }
   const BaroAltimeter &altimeter() const;
 
   apvt_config cfg_;
   SppConfig spp_;
+  CarrierSmoother smoother_;
+  CarrierDisplacement displacement_;  // is the receiver still? (the barometer's drift)
+  GpsTime last_trusted_;
   NavContext nav_;
   bool have_last_ = false;
   GpsTime last_time_;

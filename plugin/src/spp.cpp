@@ -132,6 +132,8 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
     }
     u.iono_m = iono;
     u.tropo_m = tropo;
+    u.sat_position_m = s;
+    u.sat_clock_m = c.sat_clock_m;
     u.reject = "";
     const double predicted = range + clock_m[c.sys_slot] - c.sat_clock_m + iono + tropo;
     const double v = c.pseudorange_m - predicted;

@@ -107,6 +107,11 @@ struct SatUse {
   double pseudorange_m = kNaN;
   double azimuth_rad = kNaN, elevation_rad = kNaN;
   double iono_m = 0, tropo_m = 0;
+  /// Satellite at transmission, rotated into the reception-time frame, and its clock x c
+  /// (with the signal's group delay): what the range was predicted from, so that carrier
+  /// differences between epochs can be modelled consistently (CarrierDisplacement).
+  Eigen::Vector3d sat_position_m = Eigen::Vector3d::Zero();
+  double sat_clock_m = kNaN;
   double residual_m = kNaN;  ///< post-fit, metres
   double sigma_m = kNaN;
   bool used = false;

@@ -105,7 +105,10 @@ typedef struct {
   double baro_max_sample_age_s; /* PVT.baro_max_sample_age_s: newest sample older: no baro */
   double baro_sensor_above_antenna_m; /* PVT.baro_sensor_above_antenna_m, 0 */
   int range_bias_carry;        /* PVT.range_bias_carry: carry each satellite's residual from the
-                                  calibration fixes into aided fixes (default 0) */
+                                  calibration fixes into aided fixes (default 1) */
+  double carrier_smoothing_s;  /* PVT.carrier_smoothing_s: Hatch filter length [s], 600; 0 = off */
+  double baro_drift_window_s;  /* PVT.baro_drift_window_s: history of the barometer's weather
+                                  drift fit [s], 3600; 0 = off (the paper's constant P0) */
 } apvt_config;
 
 apvt_status apvt_config_default(apvt_config *cfg);
@@ -145,7 +148,8 @@ typedef struct {
   uint8_t prn;
   char code[4];           /* RINEX code, NUL terminated: "C1C", "C2I", "C6I" */
   double pseudorange_m;   /* NaN = absent */
-  double carrier_cycles;  /* NaN = absent (not used by the code solver) */
+  double carrier_cycles;  /* NaN = absent; smooths the code and tells the barometer the
+                             receiver is still (PVT.carrier_smoothing_s, baro_drift_window_s) */
   double doppler_hz;      /* NaN = absent */
   double cn0_dbhz;        /* NaN = absent */
   uint8_t lli;

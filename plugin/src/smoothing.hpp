@@ -1,0 +1,62 @@
+// Carrier-smoothed code (Hatch filter). Code noise and multipath are what a two-satellite
+// aided fix amplifies most (by its PDOP of 5-25), while the carrier of the same signal
+// follows the range change to millimetres; blending them keeps the code's absolute level
+// and the carrier's smoothness. Single-frequency, so the ionosphere makes code and carrier
+// diverge (twice the ionospheric change over the window): the window is kept short enough
+// for that to stay well below the code noise it removes.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "gnss_types.hpp"
+
+namespace apvt {
+
+struct SppConfig;
+struct Solution;
+
+struct SmootherConfig {
+  double window_s = 0;       ///< filter length; 0 = off
+  double max_gap_s = 120;    ///< a longer gap in a satellite's carrier restarts its filter
+  double max_jump_m = 10.0;  ///< code minus carrier moving more: cycle slip, restart
+  /// Correct the code-carrier divergence with the broadcast ionosphere model's rate.
+  bool model_divergence = false;
+};
+
+/// Per satellite and signal. Works on the code the solver will select (same priority list),
+/// so the smoothed value replaces exactly the pseudorange used.
+class CarrierSmoother {
+ public:
+  explicit CarrierSmoother(const SmootherConfig &cfg) : cfg_(cfg) {}
+  bool enabled() const { return cfg_.window_s > 0; }
+
+  /// Replaces the selected pseudorange of every satellite with a continuous carrier by its
+  /// smoothed value. Satellites without carrier (or after a slip) pass through unchanged.
+  void apply(ObsEpoch &epoch, const SppConfig &spp);
+
+  /// After solving: each satellite's modelled ionospheric delay at this epoch, whose rate
+  /// the next epochs' divergence correction uses.
+  void observe(const Solution &sol);
+
+  long restarts() const { return restarts_; }
+
+ private:
+  struct State {
+    GpsTime t;
+    double carrier_m = 0;
+    double smoothed_m = 0;
+    int n = 0;
+  };
+  struct Iono {
+    GpsTime t;
+    double delay_m = 0;
+    double rate_mps = 0;
+  };
+  std::map<SatId, Iono> iono_;
+  SmootherConfig cfg_;
+  std::map<std::pair<SatId, std::string>, State> state_;
+  long restarts_ = 0;
+};
+
+}  // namespace apvt
