@@ -218,9 +218,7 @@ bool BaroAltimeter::calibrate(const GpsTime &t, double gnss_height_m, double gns
     if (!stationary) ++still_;  // moved (or unknown): a new still stretch begins here
     const BaroSample s = cond_.at(t);
     if (s.valid && (drift_.empty() || drift_.back().t < t)) {
-      // Height of the sensor against a fixed standard level: only its changes matter.
-      const double z = hypsometric_height_m(s.pressure_pa, s.temperature_k, 101325.0, 288.15, 0.0);
-      drift_.push_back({t, z, still_});
+      drift_.push_back({t, s.pressure_pa, s.temperature_k, still_});
       while (t - drift_.front().t > cfg_.drift_window_s) drift_.pop_front();
       dirty_ = true;
     }
@@ -275,23 +273,28 @@ BaroCalibrationEpoch BaroAltimeter::calibration_epoch() const {
 
 double BaroAltimeter::drift_slope() const {
   if (cfg_.drift_window_s <= 0.0 || drift_.size() < 3) return 0.0;
-  // One slope, one offset per still stretch: sum over stretches of the centred sums.
+  // One slope, one offset per still stretch: sum over stretches of the centred sums. Heights
+  // are eq. 1 against the newest sample, as in calibration_epoch(): close levels, so the
+  // temperature's part in them is negligible.
+  const DriftPoint &ref = drift_.back();
+  std::vector<double> z(drift_.size());
+  for (size_t i = 0; i < drift_.size(); ++i)
+    z[i] = hypsometric_height_m(drift_[i].p_pa, drift_[i].t_k, ref.p_pa, ref.t_k, 0.0);
   double sxx = 0, sxz = 0, still_span_s = 0;
-  const GpsTime ref = drift_.back().t;
   for (size_t i = 0; i < drift_.size();) {
     size_t j = i;
     double mx = 0, mz = 0;
     for (; j < drift_.size() && drift_[j].still == drift_[i].still; ++j) {
-      mx += drift_[j].t - ref;
-      mz += drift_[j].height_m;
+      mx += drift_[j].t - ref.t;
+      mz += z[j];
     }
     const double n = static_cast<double>(j - i);
     mx /= n;
     mz /= n;
     for (size_t k = i; k < j; ++k) {
-      const double x = (drift_[k].t - ref) - mx;
+      const double x = (drift_[k].t - ref.t) - mx;
       sxx += x * x;
-      sxz += x * (drift_[k].height_m - mz);
+      sxz += x * (z[k] - mz);
     }
     still_span_s += drift_[j - 1].t - drift_[i].t;
     i = j;

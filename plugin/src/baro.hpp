@@ -274,8 +274,8 @@ class BaroAltimeter {
   std::deque<Entry> window_;  ///< good epochs in use (one for LastGoodEpoch)
   struct DriftPoint {
     GpsTime t;
-    double height_m;  ///< barometric height against a fixed standard level
-    long still;       ///< which still stretch the point belongs to
+    double p_pa, t_k;  ///< the conditioned sample
+    long still;        ///< which still stretch the point belongs to
   };
   std::deque<DriftPoint> drift_;
   long still_ = 0;

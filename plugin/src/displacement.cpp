@@ -10,8 +10,8 @@
 
 namespace apvt {
 
-bool CarrierDisplacement::update(const ObsEpoch &epoch, const Solution &sol,
-                                 const SppConfig &spp, Eigen::Vector3d &delta_m) {
+bool CarrierDisplacement::update(const ObsEpoch &epoch, const Solution &sol, const SppConfig &spp,
+                                 Eigen::Vector3d &delta_m) {
   std::map<SatId, Sat> now;
   for (const SatUse &u : sol.sats) {
     if (!u.used || !std::isfinite(u.sat_clock_m)) continue;
@@ -27,14 +27,14 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Solution &sol,
         if (std::strcmp(v.code.data(), carrier) || !std::isfinite(v.value) || v.value == 0.0 ||
             (v.lli & 1u) || f_hz <= 0)
           continue;
-        now[u.sat] = {v.value * kSpeedOfLight_mps / f_hz, u.sat_position_m, u.sat_clock_m,
-                      u.iono_m, u.tropo_m};
+        now[u.sat] = {v.value * kSpeedOfLight_mps / f_hz, u.sat_position_m, u.sat_clock_m, u.iono_m,
+                      u.tropo_m};
       }
       break;
     }
   }
-  const bool chained = have_prev_ && epoch.time - prev_time_ > 0 &&
-                       epoch.time - prev_time_ <= cfg_.max_gap_s;
+  const bool chained =
+      have_prev_ && epoch.time - prev_time_ > 0 && epoch.time - prev_time_ <= cfg_.max_gap_s;
   struct Obs {
     Eigen::Vector3d los;
     double y;

@@ -17,9 +17,9 @@ struct Solution;
 struct SppConfig;
 
 struct DisplacementConfig {
-  double max_gap_s = 120.0;    ///< longer between epochs: the chain breaks
-  double max_residual_m = 0.1; ///< per satellite after the fit; more is a slip (>= 1 cycle)
-  int min_sats = 5;            ///< one more than the unknowns, so a slip can be seen
+  double max_gap_s = 120.0;     ///< longer between epochs: the chain breaks
+  double max_residual_m = 0.1;  ///< per satellite after the fit; more is a slip (>= 1 cycle)
+  int min_sats = 5;             ///< one more than the unknowns, so a slip can be seen
 };
 
 class CarrierDisplacement {

@@ -460,6 +460,96 @@ void test_window_stats(void **) {
   assert_int_equal(st[1].windows, 26 + 5);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Weather drift (BaroConfig::drift_*)
+
+// Weather lowering the pressure at 2 m/h of apparent climb (0.24 hPa/h near sea level).
+constexpr double kWeather_mps = 2.0 / 3600.0;
+
+BaroAltimeter drift_altimeter(double persistence_s, double climb_at_s = -1, double climb_m = 0) {
+  BaroConfig cfg;
+  cfg.drift_window_s = 3600.0;
+  cfg.drift_persistence_s = persistence_s;
+  cfg.conditioner.max_sample_age_s = 600.0;  // 5-min samples, as in a RINEX met file
+  cfg.conditioner.history_s = 0.0;           // the whole file is pushed first
+  BaroAltimeter alt(cfg);
+  // 5-min samples over 3 h of a receiver at 100 m (plus a climb), isothermal atmosphere.
+  for (int i = 0; i <= 36; ++i) {
+    const double t = 300.0 * i;
+    const double h = 100.0 + (climb_at_s >= 0 && t >= climb_at_s ? climb_m : 0.0);
+    alt.push(sample(t, iso_pressure(h + kWeather_mps * t), kIsoT));
+  }
+  return alt;
+}
+
+void test_drift_static(void **) {
+  // A still receiver: GNSS calibrates for an hour, then the blockage. With a linear (undamped)
+  // drift the weather is taken out exactly; without the drift model it is all in the height.
+  BaroAltimeter alt = drift_altimeter(0.0);
+  for (int i = 0; i <= 120; ++i) assert_true(alt.calibrate(kT0 + 30.0 * i, 100.0, 1.0, 2.0, i > 0));
+  const BaroCalibrationEpoch c = alt.calibration_epoch();
+  assert_near(c.drift_mps, kWeather_mps, 1e-9);
+  for (double a = 0; a <= 3600.0; a += 300.0) {
+    const BaroHeight h = alt.height(kT0 + 3600.0 + a);
+    assert_true(h.valid);
+    assert_near(h.height_m, 100.0, 1e-6);
+  }
+  BaroConfig off;
+  off.conditioner.max_sample_age_s = 600.0;
+  off.conditioner.history_s = 0.0;
+  BaroAltimeter plain(off);
+  for (int i = 0; i <= 36; ++i)
+    plain.push(sample(300.0 * i, iso_pressure(100.0 + kWeather_mps * 300.0 * i), kIsoT));
+  for (int i = 0; i <= 120; ++i) plain.calibrate(kT0 + 30.0 * i, 100.0, 1.0, 2.0, true);
+  assert_near(plain.calibration_epoch().drift_mps, 0.0, 0.0);
+  assert_near(plain.height(kT0 + 7200.0).height_m, 102.0, 1e-6);  // 1 h of weather: 2 m
+
+  // Damped: the correction saturates at slope x tau; after one tau it is (1 - 1/e) of that.
+  BaroAltimeter damped = drift_altimeter(1800.0);
+  for (int i = 0; i <= 120; ++i) damped.calibrate(kT0 + 30.0 * i, 100.0, 1.0, 2.0, i > 0);
+  const double apparent = kWeather_mps * 1800.0;  // weather since calibration
+  const double removed = kWeather_mps * 1800.0 * (1.0 - std::exp(-1.0));
+  assert_near(damped.height(kT0 + 5400.0).height_m, 100.0 + apparent - removed, 1e-6);
+}
+
+void test_drift_moving(void **) {
+  // The receiver climbs 20 m between the 25- and 30-min samples (moving there, as its carrier
+  // phase would say): each still stretch keeps its own offset, so the climb does not leak
+  // into the weather slope.
+  BaroAltimeter alt = drift_altimeter(0.0, 1800.0, 20.0);
+  for (int i = 0; i <= 120; ++i) {
+    const double t = 30.0 * i;
+    const double h = t >= 1800.0 ? 120.0 : 100.0;
+    assert_true(alt.calibrate(kT0 + t, h, 1.0, 2.0, i > 0 && !(t > 1500.0 && t <= 1800.0)));
+  }
+  assert_near(alt.calibration_epoch().drift_mps, kWeather_mps, 1e-9);
+  // (Taken as one stretch the climb would come out as weather: ~5x the true slope.)
+
+  // Never still: no slope can be told from climbing.
+  BaroAltimeter moving = drift_altimeter(0.0);
+  for (int i = 0; i <= 120; ++i) moving.calibrate(kT0 + 30.0 * i, 100.0, 1.0, 2.0, false);
+  assert_near(moving.calibration_epoch().drift_mps, 0.0, 0.0);
+}
+
+void test_drift_limits(void **) {
+  // Less still time than drift_min_span_s (30 min): no slope.
+  BaroAltimeter young = drift_altimeter(0.0);
+  for (int i = 0; i <= 50; ++i) young.calibrate(kT0 + 30.0 * i, 100.0, 1.0, 2.0, i > 0);
+  assert_near(young.calibration_epoch().drift_mps, 0.0, 0.0);
+  for (int i = 51; i <= 70; ++i) young.calibrate(kT0 + 30.0 * i, 100.0, 1.0, 2.0, true);
+  assert_near(young.calibration_epoch().drift_mps, kWeather_mps, 1e-9);  // 35 min now
+  // A storm-like slope (10 hPa/h, ~85 m/h) is not taken for weather drift.
+  BaroConfig cfg;
+  cfg.drift_window_s = 3600.0;
+  cfg.conditioner.max_sample_age_s = 600.0;
+  cfg.conditioner.history_s = 0.0;
+  BaroAltimeter storm(cfg);
+  for (int i = 0; i <= 24; ++i)
+    storm.push(sample(300.0 * i, kSeaP - 1000.0 / 3600.0 * 300.0 * i, kIsoT));
+  for (int i = 0; i <= 120; ++i) storm.calibrate(kT0 + 30.0 * i, 100.0, 1.0, 2.0, i > 0);
+  assert_near(storm.calibration_epoch().drift_mps, 0.0, 0.0);
+}
+
 }  // namespace
 
 int main() {
@@ -475,6 +565,9 @@ int main() {
       cmocka_unit_test(test_conditioner_motion_and_steps),
       cmocka_unit_test(test_conditioner_interpolation_and_stale),
       cmocka_unit_test(test_window_stats),
+      cmocka_unit_test(test_drift_static),
+      cmocka_unit_test(test_drift_moving),
+      cmocka_unit_test(test_drift_limits),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
