@@ -1,9 +1,11 @@
-// Carrier-smoothed code (Hatch filter). Code noise and multipath are what a two-satellite
-// aided fix amplifies most (by its PDOP of 5-25), while the carrier of the same signal
-// follows the range change to millimetres; blending them keeps the code's absolute level
-// and the carrier's smoothness. Single-frequency, so the ionosphere makes code and carrier
-// diverge (twice the ionospheric change over the window): the window is kept short enough
-// for that to stay well below the code noise it removes.
+// Carrier-smoothed code (Hatch filter). The aiding is calibrated from open-sky fixes (clock,
+// height, each satellite's residual) and a two-satellite fix multiplies whatever error those
+// carry by its PDOP of 5-25; the carrier of the same signal follows the range change to
+// millimetres, so blending it with the code keeps the code's absolute level with far less
+// noise and multipath. Single-frequency, so the ionosphere makes code and carrier diverge by
+// twice its change over the window; the broadcast model's rate of change, fed back from the
+// solver (see observe), takes most of that out. Without it the 600 s default moved the
+// whole-day mean east error of ESBC's GPS fixes by 0.18 m.
 #pragma once
 
 #include <map>
@@ -21,7 +23,7 @@ struct SmootherConfig {
   double max_gap_s = 120;    ///< a longer gap in a satellite's carrier restarts its filter
   double max_jump_m = 10.0;  ///< code minus carrier moving more: cycle slip, restart
   /// Correct the code-carrier divergence with the broadcast ionosphere model's rate.
-  bool model_divergence = false;
+  bool model_divergence = true;
 };
 
 /// Per satellite and signal. Works on the code the solver will select (same priority list),
