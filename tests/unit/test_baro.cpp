@@ -7,6 +7,7 @@
 
 #include "baro.hpp"
 #include "cmocka_wrap.hpp"
+#include "normal.hpp"
 
 using namespace apvt;
 
@@ -21,17 +22,6 @@ MetSample sample(double dt_s, double p_pa, double t_k) {
   s.temperature_k = t_k;
   return s;
 }
-
-/// Standard normal deviates from mt19937_64 (fully specified by the standard) by Box-Muller,
-/// so the sequence is the same with every standard library.
-struct Normal {
-  std::mt19937_64 g;
-  explicit Normal(uint64_t seed) : g(seed) {}
-  double uniform() { return (static_cast<double>(g() >> 11) + 0.5) / 9007199254740992.0; }
-  double operator()() {
-    return std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * M_PI * uniform());
-  }
-};
 
 // An isothermal atmosphere: eq. 1 is then exact between any two levels (the mean of the
 // two temperatures is the column's temperature), so calibrated heights must come back to

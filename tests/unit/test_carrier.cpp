@@ -7,6 +7,7 @@
 
 #include "cmocka_wrap.hpp"
 #include "displacement.hpp"
+#include "normal.hpp"
 #include "smoothing.hpp"
 #include "spp.hpp"
 
@@ -16,15 +17,6 @@ namespace {
 
 const GpsTime kT0{2300, 200000.0};
 const double kLambdaL1_m = 299792458.0 / 1575.42e6;
-
-struct Normal {
-  std::mt19937_64 g;
-  explicit Normal(uint64_t seed) : g(seed) {}
-  double uniform() { return (static_cast<double>(g() >> 11) + 0.5) / 9007199254740992.0; }
-  double operator()() {
-    return std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * M_PI * uniform());
-  }
-};
 
 ObsValue value(const char *code, double v, uint8_t lli = 0) {
   ObsValue o;
