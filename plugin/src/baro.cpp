@@ -280,7 +280,9 @@ double BaroAltimeter::drift_slope() const {
   std::vector<double> z(drift_.size());
   for (size_t i = 0; i < drift_.size(); ++i)
     z[i] = hypsometric_height_m(drift_[i].p_pa, drift_[i].t_k, ref.p_pa, ref.t_k, 0.0);
+  std::vector<double> xc(drift_.size()), zc(drift_.size());
   double sxx = 0, sxz = 0, still_span_s = 0;
+  int stretches = 0;
   for (size_t i = 0; i < drift_.size();) {
     size_t j = i;
     double mx = 0, mz = 0;
@@ -292,15 +294,24 @@ double BaroAltimeter::drift_slope() const {
     mx /= n;
     mz /= n;
     for (size_t k = i; k < j; ++k) {
-      const double x = (drift_[k].t - ref.t) - mx;
-      sxx += x * x;
-      sxz += x * (z[k] - mz);
+      xc[k] = (drift_[k].t - ref.t) - mx;
+      zc[k] = z[k] - mz;
+      sxx += xc[k] * xc[k];
+      sxz += xc[k] * zc[k];
     }
     still_span_s += drift_[j - 1].t - drift_[i].t;
+    ++stretches;
     i = j;
   }
-  if (still_span_s < cfg_.drift_min_span_s || !(sxx > 0.0)) return 0.0;
+  const int dof = static_cast<int>(drift_.size()) - stretches - 1;
+  if (still_span_s < cfg_.drift_min_span_s || !(sxx > 0.0) || dof < 1) return 0.0;
   const double slope = sxz / sxx;
+  // A slope its own scatter cannot tell from zero (short or noisy still stretches, e.g. a
+  // vehicle's stops) would only add noise to the height.
+  double rss = 0;
+  for (size_t k = 0; k < drift_.size(); ++k) rss += std::pow(zc[k] - slope * xc[k], 2);
+  const double standard_error = std::sqrt(rss / dof / sxx);
+  if (std::fabs(slope) < cfg_.drift_min_significance * standard_error) return 0.0;
   return std::fabs(slope) <= cfg_.max_drift_mps ? slope : 0.0;
 }
 

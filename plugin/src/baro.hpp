@@ -199,6 +199,9 @@ struct BaroConfig {
   /// tendencies turn within hours; an undamped line extrapolated from one hour overshoots
   /// when they do (USNO 02:30: -0.4 hPa/h that stopped).
   double drift_persistence_s = 3600.0;
+  /// The slope must exceed this many standard errors of the fit (from its residuals,
+  /// taken as independent) to be used: short or noisy still stretches give none.
+  double drift_min_significance = 3.0;
   /// Larger slopes are not weather (3 hPa/h is a storm): no drift correction then.
   double max_drift_mps = 25.0 / 3600.0;
 };

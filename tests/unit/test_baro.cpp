@@ -540,6 +540,34 @@ void test_drift_limits(void **) {
   assert_near(storm.calibration_epoch().drift_mps, 0.0, 0.0);
 }
 
+void test_drift_significance(void **) {
+  // A 1 Hz sensor with 5 Pa (0.4 m) of noise, weather 2 m/h. Still the whole hour: the slope
+  // comes back within 3 standard errors (0.02 m/h each). Stop-and-go (still 40 s of every
+  // minute, e.g. traffic lights): one slope from 60 short stretches has a standard error of
+  // ~2.7 m/h, more than the weather itself, so none is used.
+  for (int stop_and_go = 0; stop_and_go < 2; ++stop_and_go) {
+    BaroConfig cfg;
+    cfg.drift_window_s = 3600.0;
+    cfg.conditioner.max_sample_age_s = 5.0;
+    cfg.conditioner.history_s = 0.0;
+    BaroAltimeter alt(cfg);
+    Normal noise(11);
+    for (int i = 0; i <= 3600; ++i)
+      alt.push(sample(i, iso_pressure(100.0 + kWeather_mps * i) + 5.0 * noise(), kIsoT));
+    for (int i = 0; i <= 3600; ++i) {
+      const bool still = i > 0 && !(stop_and_go && i % 60 >= 40);
+      alt.calibrate(kT0 + i, 100.0, 1.0, 2.0, still);
+    }
+    const double drift = alt.calibration_epoch().drift_mps;
+    std::printf("drift, %s: %.3f m/h (weather 2 m/h)\n", stop_and_go ? "stop-and-go" : "still",
+                drift * 3600.0);
+    if (stop_and_go)
+      assert_near(drift, 0.0, 0.0);
+    else
+      assert_near(drift, kWeather_mps, 3.0 * 0.025 / 3600.0);
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -558,6 +586,7 @@ int main() {
       cmocka_unit_test(test_drift_static),
       cmocka_unit_test(test_drift_moving),
       cmocka_unit_test(test_drift_limits),
+      cmocka_unit_test(test_drift_significance),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
