@@ -227,6 +227,21 @@ void Node::publish_status(bool stopping) {
   s.last_error = last_error_;
   s.last_error_age_s =
       have_error_ ? std::chrono::duration<double>(now - last_error_time_).count() : kNaN;
+  apvt_aiding_info a;
+  if (apvt_aiding_status(engine_, &a) == APVT_OK) {
+    s.clock_predictor = a.clock_predictor;
+    s.clock_noise = a.clock_noise;
+    s.clock_b1 = a.clock_b1;
+    s.clock_jumps = a.clock_jumps;
+    s.calibrations = a.calibrations;
+    s.baro_accepted = a.baro_accepted;
+    s.baro_rejected = a.baro_rejected;
+    s.baro_drift_mps = a.baro_drift_mps;
+    s.smoothing_restarts = a.smoothing_restarts;
+  } else {
+    s.clock_b1 = s.baro_drift_mps = kNaN;
+    s.clock_jumps = s.calibrations = s.baro_accepted = s.baro_rejected = s.smoothing_restarts = 0;
+  }
   if (lcm_.publish(status_.channel, &s) == 0) ++status_.published;
 }
 

@@ -1,6 +1,7 @@
 // C API facade over apvt::Engine: converts the plain structs, validates input, never throws.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <new>
 #include <vector>
@@ -222,6 +223,22 @@ apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *
   out->baro_age_s = s.baro_age_s;
   out->baro_height_m = s.baro_height_m;
   return st;
+}
+
+apvt_status apvt_aiding_status(const apvt_engine *e, apvt_aiding_info *out) {
+  if (!e || !out) return APVT_ERR_ARGUMENT;
+  const apvt::AidingStatus &a = e->engine.aiding_status();
+  std::memset(out, 0, sizeof *out);
+  std::snprintf(out->clock_predictor, sizeof out->clock_predictor, "%s", a.clock_predictor.c_str());
+  std::snprintf(out->clock_noise, sizeof out->clock_noise, "%s", apvt::noise_name(a.noise.type));
+  out->clock_b1 = a.noise.b1_measured;
+  out->clock_jumps = a.clock_jumps;
+  out->calibrations = a.calibrations;
+  out->baro_accepted = a.baro_counters.accepted;
+  out->baro_rejected = a.baro_counters.rejected();
+  out->baro_drift_mps = a.baro_drift_mps;
+  out->smoothing_restarts = a.smoothing_restarts;
+  return APVT_OK;
 }
 
 uint32_t apvt_last_sats_used(const apvt_engine *e, apvt_sat *out, uint32_t max) {

@@ -186,6 +186,7 @@ void Engine::calibrate(const Solution &sol, bool stationary) {
     while (!h.empty() && sol.time - h.front().first > cfg_.clock_window_s) h.pop_front();
   }
   ++status_.calibrations;
+  status_.baro_drift_mps = altimeter().calibration_epoch().drift_mps;
   last_calibration_time_ = sol.time;
   identified_since_calibration_ = false;
 }
@@ -206,6 +207,7 @@ apvt_status Engine::solve(const ObsEpoch &epoch, Solution &sol) {
                   cfg_.aiding ? &aid : nullptr);
   if (sol.mode != SolutionMode::None) last_position_m_ = sol.position_m;
   smoother_.observe(sol);
+  status_.smoothing_restarts = smoother_.restarts();
   // Only self-contained fixes with good geometry calibrate the aiding (the paper's PDOP < 6);
   // an aided fix feeding its own aids would close the loop on their errors.
   if (sol.mode == SolutionMode::Full && sol.valid && cfg_.aiding) {

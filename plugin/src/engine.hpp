@@ -27,6 +27,8 @@ struct AidingStatus {
   long clock_jumps = 0;
   long calibrations = 0;  ///< epochs that fed clock and barometer
   BaroCounters baro_counters;
+  double baro_drift_mps = 0;  ///< weather drift of the altimeter in use (0: none)
+  long smoothing_restarts = 0;
 };
 
 class Engine {

@@ -135,6 +135,22 @@ void every_epoch_one_solution(void **) {
   assert_int_equal(got.statuses.size(), 1);
   assert_int_equal(got.statuses[0].epochs, kEpochs);
   assert_string_equal(got.statuses[0].last_error.c_str(), "");
+  // The aiding state on the bus is the offline engine's.
+  const apvt::status_t &st = got.statuses[0];
+  const apvt::AidingStatus &a = offline.aiding_status();
+  long trusted = 0;  // every FULL fix that is valid calibrates
+  for (const apvt::Solution &e : expected)
+    trusted += e.mode == apvt::SolutionMode::Full && e.valid;
+  assert_true(trusted > 50);
+  assert_int_equal(a.calibrations, trusted);
+  assert_int_equal(st.calibrations, a.calibrations);
+  assert_string_equal(st.clock_predictor.c_str(), a.clock_predictor.c_str());
+  assert_string_equal(st.clock_noise.c_str(), apvt::noise_name(a.noise.type));
+  assert_int_equal(st.clock_jumps, a.clock_jumps);
+  assert_int_equal(st.baro_accepted, node.stats(bus.channels.baro).received);
+  assert_int_equal(st.baro_rejected, 0);
+  assert_near(st.baro_drift_mps, a.baro_drift_mps, 0.0);
+  assert_int_equal(st.smoothing_restarts, a.smoothing_restarts);
 }
 
 template <class T>

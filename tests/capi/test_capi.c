@@ -159,6 +159,13 @@ static void input_validation(void **state) {
   assert_int_equal(sol.mode, APVT_MODE_NONE);
   assert_true((sol.flags & APVT_FLAG_TOO_FEW_SATS) != 0);
   assert_int_equal(apvt_last_sats_used(eng, NULL, 0), 0);
+  {
+    apvt_aiding_info ai;
+    assert_int_equal(apvt_aiding_status(NULL, &ai), APVT_ERR_ARGUMENT);
+    assert_int_equal(apvt_aiding_status(eng, NULL), APVT_ERR_ARGUMENT);
+    assert_int_equal(apvt_aiding_status(eng, &ai), APVT_OK);
+    assert_int_equal(ai.calibrations, 0); /* nothing solved yet */
+  }
   /* The same time again: out of order. */
   assert_int_equal(apvt_solve(eng, &ep, &sol), APVT_ERR_OUT_OF_ORDER);
   apvt_destroy(eng);
@@ -289,6 +296,15 @@ static void solve_real_epochs(void **state) {
     if (i == 10) assert_int_equal(apvt_solve(eng, &fx.epochs[5], &sol), APVT_ERR_OUT_OF_ORDER);
   }
   fclose(fc);
+  {
+    /* Every FULL fix of open sky calibrated the aiding; a predictor was chosen. */
+    apvt_aiding_info ai;
+    assert_int_equal(apvt_aiding_status(eng, &ai), APVT_OK);
+    assert_true(ai.calibrations > 0 && ai.calibrations <= fixes);
+    assert_true(strcmp(ai.clock_predictor, "endpoint") == 0 ||
+                strcmp(ai.clock_predictor, "mean") == 0 ||
+                strcmp(ai.clock_predictor, "linear") == 0);
+  }
   apvt_destroy(eng);
   assert_true(fixes > (int)fx.h.n_epochs * 9 / 10);
   print_message(

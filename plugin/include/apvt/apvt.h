@@ -218,6 +218,23 @@ typedef struct {
  * max. 0 before the first solve. */
 uint32_t apvt_last_sats_used(const apvt_engine *engine, apvt_sat *out, uint32_t max);
 
+/* What the aiding is doing, for logs and status messages: which clock predictor the noise
+ * identification chose and why, how much open-sky history calibrated it, and what the
+ * barometer and the carrier smoothing have seen. Counters are since apvt_create. */
+typedef struct {
+  char clock_predictor[16]; /* in use: "endpoint", "mean", "linear" */
+  char clock_noise[24];     /* identified noise type ("white PM", ...; "unknown" before) */
+  double clock_b1;          /* Barnes B1 it was identified from (NaN before) */
+  int64_t clock_jumps;      /* receiver clock steps detected and re-anchored */
+  int64_t calibrations;     /* trusted fixes that fed the clock and the barometer */
+  int64_t baro_accepted;    /* barometer samples accepted */
+  int64_t baro_rejected;    /* ... and rejected (spike, stale, NaN, range, order) */
+  double baro_drift_mps;    /* weather drift of the barometric height in use [m/s]; 0 none */
+  int64_t smoothing_restarts; /* carrier-smoothing filters restarted on a slip or gap */
+} apvt_aiding_info;
+
+apvt_status apvt_aiding_status(const apvt_engine *engine, apvt_aiding_info *out);
+
 #ifdef __cplusplus
 }
 #endif
