@@ -63,9 +63,20 @@ bool set_bus_key(BusConfig &bus, const std::string &key, const std::string &valu
     bus.status_period_s = v;
     return true;
   }
+  if (key == "Node.baro_troposphere") {
+    if (value == "true" || value == "1") {
+      bus.baro_troposphere = true;
+    } else if (value == "false" || value == "0") {
+      bus.baro_troposphere = false;
+    } else {
+      err = "bad value '" + value + "' for Node.baro_troposphere (true or false)";
+      return false;
+    }
+    return true;
+  }
   err = "unknown key '" + key +
         "' (Node keys: channel_ephemeris, channel_iono, channel_obs, channel_baro, "
-        "channel_pvt, channel_status, status_period_s)";
+        "channel_pvt, channel_status, status_period_s, baro_troposphere)";
   return false;
 }
 

@@ -24,6 +24,9 @@ struct Channels {
 struct BusConfig {
   Channels channels;
   double status_period_s = 1.0;  ///< Node.status_period_s, wall clock
+  /// Node.baro_troposphere: accepted barometer samples also set the troposphere model's
+  /// surface pressure and temperature (a sensor at the antenna; not a transplanted series).
+  bool baro_troposphere = false;
 };
 
 /// Sets one Node.* key from its text value. False with a message on an unknown key or a bad

@@ -161,10 +161,14 @@ void Node::on_baro(const lcm::ReceiveBuffer *rb, const std::string &) {
   }
   const apvt_status st =
       apvt_add_baro_sample(engine_, m.gps_week, m.gps_tow_s, m.pressure_pa, m.temperature_k);
-  if (st != APVT_OK)
+  if (st != APVT_OK) {
     reject(baro_, "sample " + gps_time_text(m.gps_week, m.gps_tow_s) +
                       " refused by the engine's conditioner (pressure or temperature out of "
                       "range, spike, duplicate or out of order)");
+    return;
+  }
+  if (bus_.baro_troposphere)
+    apvt_set_surface_met(engine_, m.pressure_pa, m.temperature_k, kNaN);
 }
 
 void Node::on_obs(const lcm::ReceiveBuffer *rb, const std::string &) {

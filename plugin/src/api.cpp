@@ -263,4 +263,19 @@ apvt_status apvt_add_baro_sample(apvt_engine *e, int32_t week, double tow_s, dou
   return e->engine.add_baro_sample(m) == apvt::BaroReject::None ? APVT_OK : APVT_ERR_ARGUMENT;
 }
 
+apvt_status apvt_set_surface_met(apvt_engine *e, double pressure_pa, double temperature_k,
+                                 double humidity_pct) {
+  if (!e) return APVT_ERR_ARGUMENT;
+  const auto in = [](double v, double lo, double hi) { return std::isnan(v) || (v >= lo && v <= hi); };
+  if (!in(pressure_pa, 30e3, 110e3) || !in(temperature_k, 180.0, 340.0) ||
+      !in(humidity_pct, 0.0, 100.0))
+    return APVT_ERR_ARGUMENT;
+  apvt::MetSample m;
+  m.pressure_pa = pressure_pa;
+  m.temperature_k = temperature_k;
+  m.humidity_pct = humidity_pct;
+  e->engine.set_surface_met(m);
+  return APVT_OK;
+}
+
 }  // extern "C"

@@ -329,6 +329,32 @@ static void solve_real_epochs(void **state) {
     assert_int_equal(sol.n_sats, fx.refs[0].n_sats - 1);
     apvt_destroy(eng);
   }
+  /* Surface meteorology for the troposphere: checked, and it moves the fix by the change of
+   * the Saastamoinen delay (USNO that morning: 1006.9 hPa, -5.9 C, 89 %, against the standard
+   * atmosphere's 15 C and 70 %: some 8 cm less zenith wet delay, centimetres to decimetres in
+   * height); all NaN is the standard atmosphere exactly. */
+  {
+    const apvt_obs_epoch *ep = &fx.epochs[1];
+    apvt_solution s0, s1, s2;
+    eng = engine_from(&fx);
+    assert_int_equal(apvt_set_surface_met(NULL, 100e3, 280.0, 50.0), APVT_ERR_ARGUMENT);
+    assert_int_equal(apvt_set_surface_met(eng, 5e3, 280.0, 50.0), APVT_ERR_ARGUMENT);
+    assert_int_equal(apvt_set_surface_met(eng, 100e3, 400.0, 50.0), APVT_ERR_ARGUMENT);
+    assert_int_equal(apvt_set_surface_met(eng, 100e3, 280.0, 120.0), APVT_ERR_ARGUMENT);
+    assert_int_equal(apvt_solve(eng, ep, &s0), APVT_OK); /* rejected calls changed nothing */
+    apvt_destroy(eng);
+    eng = engine_from(&fx);
+    assert_int_equal(apvt_set_surface_met(eng, 100690.0, 267.25, 89.0), APVT_OK);
+    assert_int_equal(apvt_solve(eng, ep, &s1), APVT_OK);
+    apvt_destroy(eng);
+    eng = engine_from(&fx);
+    assert_int_equal(apvt_set_surface_met(eng, NAN, NAN, NAN), APVT_OK);
+    assert_int_equal(apvt_solve(eng, ep, &s2), APVT_OK);
+    apvt_destroy(eng);
+    assert_close(s2.height_m, s0.height_m, 1e-9); /* all NaN: the standard atmosphere */
+    assert_true(fabs(s1.height_m - s0.height_m) > 0.01 && fabs(s1.height_m - s0.height_m) < 1.0);
+    print_message("surface met moved the height by %.3f m\n", s1.height_m - s0.height_m);
+  }
   free(fx.eph);
   free(fx.epochs);
   free(fx.refs);

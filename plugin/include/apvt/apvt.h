@@ -201,6 +201,13 @@ apvt_status apvt_set_klobuchar(apvt_engine *engine, apvt_system system, const do
 apvt_status apvt_add_baro_sample(apvt_engine *engine, int32_t week, double tow_s,
                                  double pressure_pa, double temperature_k);
 
+/* Surface meteorology at the antenna for the troposphere model (Saastamoinen) from now on:
+ * a barometer at the antenna, or a met station beside it. NaN = the standard atmosphere for
+ * that quantity (all NaN: back to it entirely). Values outside 30-110 kPa, 180-340 K or
+ * 0-100 % return APVT_ERR_ARGUMENT and change nothing. */
+apvt_status apvt_set_surface_met(apvt_engine *engine, double pressure_pa, double temperature_k,
+                                 double humidity_pct);
+
 /* Solves one epoch. Epochs must arrive in time order (APVT_ERR_OUT_OF_ORDER otherwise, and
  * the engine state is unchanged). The solution is filled on success and on a solver failure
  * (mode NONE, flags saying why). */
