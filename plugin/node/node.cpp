@@ -167,8 +167,7 @@ void Node::on_baro(const lcm::ReceiveBuffer *rb, const std::string &) {
                       "range, spike, duplicate or out of order)");
     return;
   }
-  if (bus_.baro_troposphere)
-    apvt_set_surface_met(engine_, m.pressure_pa, m.temperature_k, kNaN);
+  if (bus_.baro_troposphere) apvt_set_surface_met(engine_, m.pressure_pa, m.temperature_k, kNaN);
 }
 
 void Node::on_obs(const lcm::ReceiveBuffer *rb, const std::string &) {

@@ -173,6 +173,9 @@ apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *
     std::memcpy(v.code.data(), o.code, 3);
     v.code[3] = 0;
     v.value = o.pseudorange_m;  // NaN or absurd values are rejected per satellite by the solver
+    // The same signal twice is contradictory input: which one to believe is not ours to guess.
+    for (const apvt::ObsValue &x : so->values)
+      if (!std::strcmp(x.code.data(), v.code.data())) return APVT_ERR_ARGUMENT;
     so->values.push_back(v);
     if (std::isfinite(o.carrier_cycles) && v.code[1] != 0) {
       // The carrier of the same signal ("L1C" for "C1C"), for smoothing and the drift's
@@ -266,7 +269,9 @@ apvt_status apvt_add_baro_sample(apvt_engine *e, int32_t week, double tow_s, dou
 apvt_status apvt_set_surface_met(apvt_engine *e, double pressure_pa, double temperature_k,
                                  double humidity_pct) {
   if (!e) return APVT_ERR_ARGUMENT;
-  const auto in = [](double v, double lo, double hi) { return std::isnan(v) || (v >= lo && v <= hi); };
+  const auto in = [](double v, double lo, double hi) {
+    return std::isnan(v) || (v >= lo && v <= hi);
+  };
   if (!in(pressure_pa, 30e3, 110e3) || !in(temperature_k, 180.0, 340.0) ||
       !in(humidity_pct, 0.0, 100.0))
     return APVT_ERR_ARGUMENT;

@@ -191,6 +191,7 @@ void BaroAltimeter::reset() {
   window_.clear();
   drift_.clear();
   still_ = 0;
+  still_since_ = GpsTime();
   cal_ = BaroCalibrationEpoch();
   dirty_ = false;
 }
@@ -215,12 +216,23 @@ double BaroAltimeter::age_sigma_m(double age_s) const {
 bool BaroAltimeter::calibrate(const GpsTime &t, double gnss_height_m, double gnss_height_sigma_m,
                               double pdop, bool stationary) {
   if (cfg_.drift_window_s > 0.0) {
-    if (!stationary) ++still_;  // moved (or unknown): a new still stretch begins here
-    const BaroSample s = cond_.at(t);
-    if (s.valid && (drift_.empty() || drift_.back().t < t)) {
-      drift_.push_back({t, s.pressure_pa, s.temperature_k, still_});
-      while (t - drift_.front().t > cfg_.drift_window_s) drift_.pop_front();
+    if (!stationary) {  // moved (or unknown): a new still stretch begins here
+      ++still_;
+      still_since_ = t;
+    }
+    // One point per sensor sample, not per epoch: epochs between two samples repeat (or
+    // interpolate) the same reading, and counting them would shrink the fit's standard error
+    // for nothing. Only samples taken since the stretch began belong to it.
+    const std::deque<MetSample> &acc = cond_.accepted();
+    for (auto it = acc.rbegin(); it != acc.rend(); ++it) {
+      if (t < it->time) continue;  // a sample after this epoch (a file pushed ahead)
+      if (it->time < still_since_ || !std::isfinite(it->pressure_pa) ||
+          !std::isfinite(it->temperature_k) || (!drift_.empty() && !(drift_.back().t < it->time)))
+        break;
+      drift_.push_back({it->time, it->pressure_pa, it->temperature_k, still_});
+      while (it->time - drift_.front().t > cfg_.drift_window_s) drift_.pop_front();
       dirty_ = true;
+      break;
     }
   }
   if (!(pdop < cfg_.max_pdop) || !std::isfinite(gnss_height_m) ||

@@ -282,6 +282,7 @@ class BaroAltimeter {
   };
   std::deque<DriftPoint> drift_;
   long still_ = 0;
+  GpsTime still_since_;  ///< first epoch of the current still stretch
   double drift_slope() const;
   /// The drift correction at a calibration age.
   double drift_m(double slope_mps, double age_s) const;

@@ -10,8 +10,18 @@
 
 namespace apvt {
 
+void CarrierDisplacement::note(const ObsEpoch &epoch) {
+  if (epoch.flag == 1) {
+    reset();
+    return;
+  }
+  for (const SatObs &so : epoch.sats)
+    for (const ObsValue &v : so.values)
+      if (v.code[0] == 'L' && (v.lli & 1u)) prev_.erase(so.sat);
+}
+
 bool CarrierDisplacement::update(const ObsEpoch &epoch, const Solution &sol, const SppConfig &spp,
-                                 Eigen::Vector3d &delta_m) {
+                                 Eigen::Vector3d &delta_m, std::vector<SatId> *slipped) {
   std::map<SatId, Sat> now;
   for (const SatUse &u : sol.sats) {
     if (!u.used || !std::isfinite(u.sat_clock_m)) continue;
@@ -40,6 +50,7 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Solution &sol, con
     double y;
   };
   std::vector<Obs> obs;
+  std::vector<SatId> ids;
   if (chained) {
     for (const auto &kv : now) {
       auto it = prev_.find(kv.first);
@@ -52,6 +63,7 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Solution &sol, con
       const double y = (b.carrier_m - a.carrier_m) - static_change + (b.clock_m - a.clock_m) +
                        (b.iono_m - a.iono_m) - (b.tropo_m - a.tropo_m);
       obs.push_back({(b.position_m - prev_rx_m_).normalized(), y});
+      ids.push_back(kv.first);
     }
   }
   have_prev_ = true;
@@ -76,7 +88,9 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Solution &sol, con
       delta_m = x.head<3>();
       return true;
     }
+    if (slipped) slipped->push_back(ids[worst]);
     obs.erase(obs.begin() + worst);
+    ids.erase(ids.begin() + worst);
   }
   return false;
 }

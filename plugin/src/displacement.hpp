@@ -1,13 +1,14 @@
 // Receiver displacement between epochs from time-differenced carrier phase (TDCP). The
 // barometer's weather drift can only be told from real vertical motion by an independent
-// measure of that motion; code heights are metres noisy, carrier differences millimetres.
-// Summed over a continuous chain of epochs they give the receiver's height change over the
-// last hour to a few decimetres, which is what separates the pressure trend of the weather
-// from the receiver climbing or descending (see BaroAltimeter, drift).
+// measure of that motion; code heights are metres noisy, carrier differences between two
+// epochs centimetres (satellite clocks). The engine uses each step to decide whether the
+// receiver stood still (BaroAltimeter's drift); steps are not summed, because over an hour
+// their sum wanders by metres (broadcast orbit and clock changes, ionosphere).
 #pragma once
 
 #include <Eigen/Core>
 #include <map>
+#include <vector>
 
 #include "gnss_types.hpp"
 
@@ -17,9 +18,11 @@ struct Solution;
 struct SppConfig;
 
 struct DisplacementConfig {
-  double max_gap_s = 120.0;     ///< longer between epochs: the chain breaks
-  double max_residual_m = 0.1;  ///< per satellite after the fit; more is a slip (>= 1 cycle)
-  int min_sats = 5;             ///< one more than the unknowns, so a slip can be seen
+  double max_gap_s = 120.0;  ///< longer between epochs: the chain breaks
+  /// Per satellite after the fit; more is a slip of a cycle or more (a half-cycle slip,
+  /// 0.095 m on L1, passes: it cannot push a step over the 0.15 m stillness limit alone).
+  double max_residual_m = 0.1;
+  int min_sats = 5;  ///< one more than the unknowns, so a slip can be seen
 };
 
 class CarrierDisplacement {
@@ -28,9 +31,16 @@ class CarrierDisplacement {
   /// Feeds one epoch with its solution (satellite positions, clocks and corrections as the
   /// solver modelled them). Returns true and the receiver displacement [m, ECEF] since the
   /// previous fed epoch when enough satellites kept lock on both; false breaks the chain.
+  /// slipped (may be null) receives the satellites excluded as slips.
   bool update(const ObsEpoch &epoch, const Solution &sol, const SppConfig &spp,
-              Eigen::Vector3d &delta_m);
-  void reset() { have_prev_ = false; }
+              Eigen::Vector3d &delta_m, std::vector<SatId> *slipped = nullptr);
+  /// Every epoch, fed or not: a loss of lock flagged in between, or a power failure (RINEX
+  /// epoch flag 1), must break the differences that would span it.
+  void note(const ObsEpoch &epoch);
+  void reset() {
+    have_prev_ = false;
+    prev_.clear();
+  }
 
  private:
   struct Sat {

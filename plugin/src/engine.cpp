@@ -195,6 +195,16 @@ apvt_status Engine::solve(const ObsEpoch &epoch, Solution &sol) {
   if (have_last_ && !(last_time_ < epoch.time)) return APVT_ERR_OUT_OF_ORDER;
   have_last_ = true;
   last_time_ = epoch.time;
+  // New broadcast ionosphere parameters: the smoother's model rates are from the old ones.
+  const auto same = [](const KlobucharParams &a, const KlobucharParams &b) {
+    return a.valid == b.valid && a.alpha == b.alpha && a.beta == b.beta;
+  };
+  if (!same(nav_.gps_iono, iono_seen_[0]) || !same(nav_.bds_iono, iono_seen_[1])) {
+    smoother_.model_changed();
+    iono_seen_[0] = nav_.gps_iono;
+    iono_seen_[1] = nav_.bds_iono;
+  }
+  displacement_.note(epoch);
   const AidingInput aid = aiding_at(epoch.time);
   const ObsEpoch *input = &epoch;
   ObsEpoch smoothed;
@@ -213,8 +223,12 @@ apvt_status Engine::solve(const ObsEpoch &epoch, Solution &sol) {
   if (sol.mode == SolutionMode::Full && sol.valid && cfg_.aiding) {
     bool stationary = false;
     Eigen::Vector3d delta_m;
-    if (cfg_.baro_drift_window_s > 0 && displacement_.update(*input, sol, spp_, delta_m))
+    std::vector<SatId> slipped;
+    if ((cfg_.baro_drift_window_s > 0 || smoother_.enabled()) &&
+        displacement_.update(*input, sol, spp_, delta_m, &slipped))
       stationary = delta_m.norm() <= kStillStep_m + kStillSpeed_mps * (sol.time - last_trusted_);
+    // A slip too small for the smoother's code test, caught by the carrier differences.
+    for (const SatId &s : slipped) smoother_.restart(s);
     last_trusted_ = sol.time;
     calibrate(sol, stationary);
   }

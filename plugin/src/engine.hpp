@@ -65,6 +65,7 @@ class Engine {
   CarrierSmoother smoother_;
   CarrierDisplacement displacement_;  // is the receiver still? (the barometer's drift)
   GpsTime last_trusted_;
+  KlobucharParams iono_seen_[2];  // GPS, BDS: as the smoother's rates were taken
   NavContext nav_;
   bool have_last_ = false;
   GpsTime last_time_;

@@ -1,5 +1,6 @@
 #include "smoothing.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -10,58 +11,72 @@ namespace apvt {
 
 void CarrierSmoother::apply(ObsEpoch &epoch, const SppConfig &spp) {
   if (!enabled()) return;
+  // A receiver power failure (RINEX epoch flag 1) breaks every carrier.
+  if (epoch.flag == 1) reset();
   for (SatObs &so : epoch.sats) {
     double code_m = kNaN;
     const char *code = select_code(so, spp, code_m);
     if (!code) continue;
-    const std::string code_name = code;  // select_code points into spp; copy before editing
-    char carrier[4] = {'L', code_name[1], code_name[2], 0};
+    const std::string code_name = code;  // the state's key
+    const char carrier[4] = {'L', code_name[1], code_name[2], 0};
     ObsValue *code_value = nullptr;
     const ObsValue *carrier_value = nullptr;
-    for (ObsValue &v : so.values) {
-      if (!std::strcmp(v.code.data(), code_name.c_str())) code_value = &v;
-      if (!std::strcmp(v.code.data(), carrier)) carrier_value = &v;
+    for (ObsValue &v : so.values) {  // the first of each, as select_code and get() read
+      if (!code_value && !std::strcmp(v.code.data(), code_name.c_str())) code_value = &v;
+      if (!carrier_value && !std::strcmp(v.code.data(), carrier)) carrier_value = &v;
     }
     const auto key = std::make_pair(so.sat, code_name);
     const double f_hz = code_frequency_hz(so.sat.sys, carrier);
-    const double lambda_m = f_hz > 0 ? kSpeedOfLight_mps / f_hz : kNaN;
+    // No carrier this epoch: the raw code stands; the filter waits (max_gap_s decides).
     if (!code_value || !carrier_value || !std::isfinite(carrier_value->value) ||
-        carrier_value->value == 0.0 || !std::isfinite(lambda_m)) {
-      state_.erase(key);
+        carrier_value->value == 0.0 || !(f_hz > 0))
       continue;
-    }
-    const double carrier_m = carrier_value->value * lambda_m;
+    const double carrier_m = carrier_value->value * kSpeedOfLight_mps / f_hz;
     auto it = state_.find(key);
-    bool restart = it == state_.end() || (carrier_value->lli & 1u) != 0;
+    bool restart = it == state_.end();
+    double dt_s = 0.0, iono_change_m = 0.0;
     if (!restart) {
-      const State &s = it->second;
-      const double dt_s = epoch.time - s.t;
-      const double predicted_m = s.smoothed_m + (carrier_m - s.carrier_m);
-      restart = !(dt_s > 0) || dt_s > cfg_.max_gap_s ||
-                !(std::fabs(code_m - predicted_m) <= cfg_.max_jump_m);
+      const State &st = it->second;
+      dt_s = epoch.time - st.t;
+      // The carrier is advanced by the ionosphere as much as the code is delayed.
+      const auto io = iono_.find(so.sat);
+      if (cfg_.model_divergence && io != iono_.end() && epoch.time - io->second.t <= cfg_.max_gap_s)
+        iono_change_m = io->second.rate_mps * dt_s;
+      const double predicted_m = st.smoothed_m + (carrier_m - st.carrier_m) + 2.0 * iono_change_m;
+      restart = (carrier_value->lli & 1u) != 0 || !(dt_s > 0) || dt_s > cfg_.max_gap_s ||
+                !(std::fabs(code_m - predicted_m) <= cfg_.max_jump_m) ||
+                slipped_.count(so.sat) != 0;
       if (restart) ++restarts_;
     }
+    slipped_.erase(so.sat);
     if (restart) {
       state_[key] = State{epoch.time, carrier_m, code_m, 1};
       continue;  // the raw code stands for the first epoch of an arc
     }
-    State &s = it->second;
-    const double dt_s = epoch.time - s.t;
-    // The carrier is advanced by the ionosphere as much as the code is delayed.
-    const auto io = iono_.find(so.sat);
-    const double iono_change_m =
-        cfg_.model_divergence && io != iono_.end() && epoch.time - io->second.t <= cfg_.max_gap_s
-            ? io->second.rate_mps * dt_s
-            : 0.0;
+    State &st = it->second;
     // The filter length in epochs follows the data rate, so the window is in seconds.
-    const int n_max = std::max(1, static_cast<int>(std::lround(cfg_.window_s / dt_s)));
-    s.n = std::min(s.n + 1, n_max);
-    const double predicted_m = s.smoothed_m + (carrier_m - s.carrier_m) + 2.0 * iono_change_m;
-    s.smoothed_m = code_m / s.n + (s.n - 1.0) / s.n * predicted_m;
-    s.carrier_m = carrier_m;
-    s.t = epoch.time;
-    code_value->value = s.smoothed_m;
+    const double n_max = std::clamp(std::round(cfg_.window_s / dt_s), 1.0, 1e6);
+    st.n = std::min(st.n + 1, static_cast<int>(n_max));
+    const double predicted_m = st.smoothed_m + (carrier_m - st.carrier_m) + 2.0 * iono_change_m;
+    st.smoothed_m = code_m / st.n + (st.n - 1.0) / st.n * predicted_m;
+    st.carrier_m = carrier_m;
+    st.t = epoch.time;
+    code_value->value = st.smoothed_m;
   }
+}
+
+void CarrierSmoother::restart(const SatId &sat) {
+  slipped_.insert(sat);
+}
+
+void CarrierSmoother::reset() {
+  state_.clear();
+  iono_.clear();
+  slipped_.clear();
+}
+
+void CarrierSmoother::model_changed() {
+  iono_.clear();
 }
 
 void CarrierSmoother::observe(const Solution &sol) {
@@ -75,7 +90,9 @@ void CarrierSmoother::observe(const Solution &sol) {
     }
     Iono &io = it->second;
     const double dt_s = sol.time - io.t;
-    io.rate_mps = dt_s > 0 && dt_s <= cfg_.max_gap_s ? (u.iono_m - io.delay_m) / dt_s : 0.0;
+    const double rate = dt_s > 0 && dt_s <= cfg_.max_gap_s ? (u.iono_m - io.delay_m) / dt_s : 0.0;
+    // Faster than any ionosphere (a model switched, a satellite's geometry reset): no rate.
+    io.rate_mps = std::fabs(rate) <= cfg_.max_iono_rate_mps ? rate : 0.0;
     io.t = sol.time;
     io.delay_m = u.iono_m;
   }

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <map>
+#include <set>
 #include <string>
 
 #include "gnss_types.hpp"
@@ -24,6 +25,9 @@ struct SmootherConfig {
   double max_jump_m = 10.0;  ///< code minus carrier moving more: cycle slip, restart
   /// Correct the code-carrier divergence with the broadcast ionosphere model's rate.
   bool model_divergence = true;
+  /// A model rate above this is a model change, not the ionosphere (storms reach ~0.003
+  /// m/s on L1): ignored.
+  double max_iono_rate_mps = 0.01;
 };
 
 /// Per satellite and signal. Works on the code the solver will select (same priority list),
@@ -40,7 +44,14 @@ class CarrierSmoother {
   /// After solving: each satellite's modelled ionospheric delay at this epoch, whose rate
   /// the next epochs' divergence correction uses.
   void observe(const Solution &sol);
+  /// A slip seen elsewhere (the carrier-displacement test): that satellite's filter starts
+  /// again at its next epoch.
+  void restart(const SatId &sat);
+  /// The ionosphere model's parameters changed: its old rates mean nothing.
+  void model_changed();
+  void reset();
 
+  /// Filters restarted on loss of lock, a slip or a gap (not counting new arcs).
   long restarts() const { return restarts_; }
 
  private:
@@ -56,6 +67,7 @@ class CarrierSmoother {
     double rate_mps = 0;
   };
   std::map<SatId, Iono> iono_;
+  std::set<SatId> slipped_;
   SmootherConfig cfg_;
   std::map<std::pair<SatId, std::string>, State> state_;
   long restarts_ = 0;

@@ -139,8 +139,7 @@ void every_epoch_one_solution(void **) {
   const apvt::status_t &st = got.statuses[0];
   const apvt::AidingStatus &a = offline.aiding_status();
   long trusted = 0;  // every FULL fix that is valid calibrates
-  for (const apvt::Solution &e : expected)
-    trusted += e.mode == apvt::SolutionMode::Full && e.valid;
+  for (const apvt::Solution &e : expected) trusted += e.mode == apvt::SolutionMode::Full && e.valid;
   assert_true(trusted > 50);
   assert_int_equal(a.calibrations, trusted);
   assert_int_equal(st.calibrations, a.calibrations);

@@ -329,6 +329,19 @@ static void solve_real_epochs(void **state) {
     assert_int_equal(sol.n_sats, fx.refs[0].n_sats - 1);
     apvt_destroy(eng);
   }
+  /* The same satellite and signal twice: refused as a whole, and the engine still takes the
+   * epoch once it is repaired. */
+  {
+    apvt_obs_epoch *ep = &fx.epochs[2];
+    const uint32_t n = ep->n_obs;
+    eng = engine_from(&fx);
+    ep->obs[n] = ep->obs[0];
+    ep->n_obs = n + 1;
+    assert_int_equal(apvt_solve(eng, ep, &sol), APVT_ERR_ARGUMENT);
+    ep->n_obs = n;
+    assert_int_equal(apvt_solve(eng, ep, &sol), APVT_OK);
+    apvt_destroy(eng);
+  }
   /* Surface meteorology for the troposphere: checked, and it moves the fix by the change of
    * the Saastamoinen delay (USNO that morning: 1006.9 hPa, -5.9 C, 89 %, against the standard
    * atmosphere's 15 C and 70 %: some 8 cm less zenith wet delay, centimetres to decimetres in

@@ -568,6 +568,28 @@ void test_drift_significance(void **) {
   }
 }
 
+void test_drift_false_alarm(void **) {
+  // No weather, 3 Pa of sensor noise on 5-min samples, 30 s epochs: one point per sample (not
+  // per epoch, which would repeat each reading ten times and shrink the standard error by
+  // ~3), so the 3-standard-error gate passes a slope rarely: with 10 degrees of freedom a
+  // Student t beyond 3 has a 1.3 % chance. 400 noise draws: at most 5 % may pass.
+  int passed = 0;
+  for (uint64_t seed = 1; seed <= 400; ++seed) {
+    BaroConfig cfg;
+    cfg.drift_window_s = 3600.0;
+    cfg.conditioner.max_sample_age_s = 600.0;
+    cfg.conditioner.history_s = 0.0;
+    BaroAltimeter alt(cfg);
+    Normal noise(seed);
+    for (int i = 0; i <= 12; ++i)
+      alt.push(sample(300.0 * i, iso_pressure(100.0) + 3.0 * noise(), kIsoT));
+    for (int i = 0; i <= 120; ++i) alt.calibrate(kT0 + 30.0 * i, 100.0, 1.0, 2.0, i > 0);
+    passed += alt.calibration_epoch().drift_mps != 0.0;
+  }
+  std::printf("zero-trend slopes passing the gate: %d of 400\n", passed);
+  assert_true(passed <= 20);
+}
+
 }  // namespace
 
 int main() {
@@ -587,6 +609,7 @@ int main() {
       cmocka_unit_test(test_drift_moving),
       cmocka_unit_test(test_drift_limits),
       cmocka_unit_test(test_drift_significance),
+      cmocka_unit_test(test_drift_false_alarm),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

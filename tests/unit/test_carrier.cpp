@@ -90,6 +90,7 @@ void test_hatch_restarts(void **) {
   ObsEpoch lli = one_sat(200, code_at(200), range_m(200) + kAmbiguity_m, 1);
   sm.apply(lli, cfg);
   assert_near(lli.sats[0].get("C1C"), code_at(200), 1e-9);
+  assert_int_equal(sm.restarts(), 1);
   // An unflagged slip of 100 cycles (19 m) is seen in code minus carrier.
   for (int i = 201; i < 300; ++i) {
     ObsEpoch e = one_sat(i, code_at(i), range_m(i) + kAmbiguity_m);
@@ -104,10 +105,25 @@ void test_hatch_restarts(void **) {
   ObsEpoch late = one_sat(500, code_at(500), range_m(500) + kAmbiguity_m + 100 * kLambdaL1_m);
   sm.apply(late, cfg);
   assert_near(late.sats[0].get("C1C"), code_at(500), 1e-9);
+  assert_int_equal(sm.restarts(), before + 2);
+  // One epoch without carrier does not end the arc (the gap test decides): smoothing goes on.
+  for (int i = 501; i < 700; ++i) {
+    ObsEpoch e = one_sat(i, code_at(i), range_m(i) + kAmbiguity_m + 100 * kLambdaL1_m, 0, i != 650);
+    sm.apply(e, cfg);
+    if (i == 650) assert_near(e.sats[0].get("C1C"), code_at(i), 1e-9);  // raw this epoch
+    if (i > 651) assert_near(e.sats[0].get("C1C"), range_m(i), 0.05);
+  }
+  assert_int_equal(sm.restarts(), before + 2);
+  // A slip reported by the carrier-displacement test restarts that satellite's filter.
+  sm.restart(SatId{Sys::GPS, 7});
+  ObsEpoch told = one_sat(700, code_at(700), range_m(700) + kAmbiguity_m + 100 * kLambdaL1_m);
+  sm.apply(told, cfg);
+  assert_near(told.sats[0].get("C1C"), code_at(700), 1e-9);
+  assert_int_equal(sm.restarts(), before + 3);
   // Without a carrier the code passes through untouched.
-  ObsEpoch bare = one_sat(501, code_at(501), 0, 0, false);
+  ObsEpoch bare = one_sat(701, code_at(701), 0, 0, false);
   sm.apply(bare, cfg);
-  assert_near(bare.sats[0].get("C1C"), code_at(501), 1e-9);
+  assert_near(bare.sats[0].get("C1C"), code_at(701), 1e-9);
   // Off (window 0): nothing changes.
   CarrierSmoother off(SmootherConfig{0.0});
   ObsEpoch e = one_sat(600, code_at(600), range_m(600));
@@ -144,6 +160,32 @@ void test_hatch_divergence(void **) {
     if (model == 0) assert_near(err, -2.0 * rate * 99.0, 0.005);
     if (model == 1) assert_near(err, 0.0, 1e-6);
   }
+}
+
+void test_hatch_model_change(void **) {
+  // The broadcast model arrives (or changes) while the filter runs: its delay jumps by metres
+  // in one epoch. That is no ionospheric rate; taking it for one would add twice the jump to
+  // the smoothed code. The true ionosphere here is constant, so the smoothed code must stay
+  // on the range.
+  const SppConfig cfg = gps_only();
+  CarrierSmoother sm(SmootherConfig{100.0});
+  double worst = 0;
+  for (int i = 0; i < 400; ++i) {
+    const double iono = 3.0;
+    ObsEpoch e = one_sat(i, range_m(i) + iono, range_m(i) - iono + kAmbiguity_m);
+    sm.apply(e, cfg);
+    if (i > 200) worst = std::max(worst, std::fabs(e.sats[0].get("C1C") - (range_m(i) + iono)));
+    Solution sol;
+    sol.time = e.time;
+    SatUse u;
+    u.sat = e.sats[0].sat;
+    u.used = true;
+    u.iono_m = i < 200 ? 0.0 : 5.0;  // no model, then one
+    sol.sats.push_back(u);
+    sm.observe(sol);
+  }
+  std::printf("largest smoothed-code error after the model arrived: %.4f m\n", worst);
+  assert_true(worst < 0.01);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -239,8 +281,11 @@ void test_displacement_slip_and_limits(void **) {
     make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
     d.update(e, sol, cfg, delta);
     make_epoch(s, 1, kRx + move, 0.0, kRx + move, e, sol, 2);
-    assert_true(d.update(e, sol, cfg, delta));
+    std::vector<SatId> slipped;
+    assert_true(d.update(e, sol, cfg, delta, &slipped));
     assert_true((delta - move).norm() < 1e-6);
+    assert_int_equal(slipped.size(), 1);
+    assert_int_equal(slipped[0].prn, 3);  // the smoother is told which one
   }
   {
     // Four satellites: no redundancy to see a slip with, refused.
@@ -262,6 +307,27 @@ void test_displacement_slip_and_limits(void **) {
     assert_false(d.update(e, sol, cfg, delta));
   }
   {
+    // Loss of lock flagged on three satellites at an epoch in between that is not fed
+    // (an untrusted fix): note() drops them, four are left, refused.
+    CarrierDisplacement d;
+    make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
+    d.update(e, sol, cfg, delta);
+    ObsEpoch between = e;
+    for (int i = 0; i < 3; ++i) between.sats[i].values[1].lli = 1;
+    d.note(between);
+    make_epoch(s, 1, kRx + move, 0.0, kRx + move, e, sol);
+    assert_false(d.update(e, sol, cfg, delta));
+    // A power failure (epoch flag 1) breaks everything.
+    CarrierDisplacement p;
+    make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
+    p.update(e, sol, cfg, delta);
+    ObsEpoch power = e;
+    power.flag = 1;
+    p.note(power);
+    make_epoch(s, 1, kRx + move, 0.0, kRx + move, e, sol);
+    assert_false(p.update(e, sol, cfg, delta));
+  }
+  {
     // Loss of lock flagged on three of seven: four left, refused.
     CarrierDisplacement d;
     make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
@@ -279,6 +345,7 @@ int main() {
       cmocka_unit_test(test_hatch_noise),
       cmocka_unit_test(test_hatch_restarts),
       cmocka_unit_test(test_hatch_divergence),
+      cmocka_unit_test(test_hatch_model_change),
       cmocka_unit_test(test_displacement_recovers_motion),
       cmocka_unit_test(test_displacement_slip_and_limits),
   };

@@ -20,7 +20,7 @@
 extern "C" {
 #endif
 
-#define APVT_MAX_OBS 96 /* observations per epoch (all systems, one signal each) */
+#define APVT_MAX_OBS 96 /* observations per epoch: (satellite, signal) pairs, each once */
 
 typedef enum {
   APVT_OK = 0,
@@ -209,8 +209,10 @@ apvt_status apvt_set_surface_met(apvt_engine *engine, double pressure_pa, double
                                  double humidity_pct);
 
 /* Solves one epoch. Epochs must arrive in time order (APVT_ERR_OUT_OF_ORDER otherwise, and
- * the engine state is unchanged). The solution is filled on success and on a solver failure
- * (mode NONE, flags saying why). */
+ * the engine state is unchanged). Several signals of one satellite are welcome (the code
+ * priority of PVT.signal_* picks one); the same (satellite, signal) twice is
+ * APVT_ERR_ARGUMENT, state unchanged. The solution is filled on success and on a solver
+ * failure (mode NONE, flags saying why). */
 apvt_status apvt_solve(apvt_engine *engine, const apvt_obs_epoch *epoch, apvt_solution *sol);
 
 /* A satellite: system (apvt_system) and number. */
