@@ -27,10 +27,14 @@ void CarrierSmoother::apply(ObsEpoch &epoch, const SppConfig &spp) {
     }
     const auto key = std::make_pair(so.sat, code_name);
     const double f_hz = code_frequency_hz(so.sat.sys, carrier);
-    // No carrier this epoch: the raw code stands; the filter waits (max_gap_s decides).
+    // No carrier this epoch while the code is there: tracking of the phase was lost, and what
+    // comes back may carry a slip no test can see (the carrier differences need the epoch
+    // before), so the filter starts again. Raw code stands meanwhile.
     if (!code_value || !carrier_value || !std::isfinite(carrier_value->value) ||
-        carrier_value->value == 0.0 || !(f_hz > 0))
+        carrier_value->value == 0.0 || !(f_hz > 0)) {
+      if (state_.erase(key)) ++restarts_;
       continue;
+    }
     const double carrier_m = carrier_value->value * kSpeedOfLight_mps / f_hz;
     auto it = state_.find(key);
     bool restart = it == state_.end();

@@ -106,20 +106,21 @@ void test_hatch_restarts(void **) {
   sm.apply(late, cfg);
   assert_near(late.sats[0].get("C1C"), code_at(500), 1e-9);
   assert_int_equal(sm.restarts(), before + 2);
-  // One epoch without carrier does not end the arc (the gap test decides): smoothing goes on.
+  // One epoch without carrier ends the arc: what comes back may have slipped unseen.
   for (int i = 501; i < 700; ++i) {
-    ObsEpoch e = one_sat(i, code_at(i), range_m(i) + kAmbiguity_m + 100 * kLambdaL1_m, 0, i != 650);
+    ObsEpoch e =
+        one_sat(i, code_at(i), range_m(i) + kAmbiguity_m + 100 * kLambdaL1_m, 0, i != 650);
     sm.apply(e, cfg);
-    if (i == 650) assert_near(e.sats[0].get("C1C"), code_at(i), 1e-9);  // raw this epoch
-    if (i > 651) assert_near(e.sats[0].get("C1C"), range_m(i), 0.05);
+    if (i == 650 || i == 651) assert_near(e.sats[0].get("C1C"), code_at(i), 1e-9);  // raw
+    if (i > 660) assert_near(e.sats[0].get("C1C"), range_m(i), 0.15);
   }
-  assert_int_equal(sm.restarts(), before + 2);
+  assert_int_equal(sm.restarts(), before + 3);
   // A slip reported by the carrier-displacement test restarts that satellite's filter.
   sm.restart(SatId{Sys::GPS, 7});
   ObsEpoch told = one_sat(700, code_at(700), range_m(700) + kAmbiguity_m + 100 * kLambdaL1_m);
   sm.apply(told, cfg);
   assert_near(told.sats[0].get("C1C"), code_at(700), 1e-9);
-  assert_int_equal(sm.restarts(), before + 3);
+  assert_int_equal(sm.restarts(), before + 4);
   // Without a carrier the code passes through untouched.
   ObsEpoch bare = one_sat(701, code_at(701), 0, 0, false);
   sm.apply(bare, cfg);
