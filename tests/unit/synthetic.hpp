@@ -92,4 +92,21 @@ Scenario make(bool with_bds, double bds_bias_m = 0.0, const GpsTime &t = kT) {
   return sc;
 }
 
+// Keeps the two highest satellites of an epoch.
+void keep_two_highest(ObsEpoch &ep, const NavContext &nav) {
+  const Geodetic g = geodetic_from_ecef(kTruth);
+  std::vector<std::pair<double, SatObs>> v;
+  for (const SatObs &so : ep.sats) {
+    SatState st;
+    const Ephemeris *e = nav.ephemerides.select(so.sat, ep.time);
+    assert_non_null(e);
+    sat_state(*e, ep.time, st);
+    double az, el;
+    azimuth_elevation(g, st.position_m - kTruth, az, el);
+    v.push_back({el, so});
+  }
+  std::sort(v.begin(), v.end(), [](auto &a, auto &b) { return a.first > b.first; });
+  ep.sats = {v[0].second, v[1].second};
+}
+
 }  // namespace synthetic

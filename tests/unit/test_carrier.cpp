@@ -108,8 +108,7 @@ void test_hatch_restarts(void **) {
   assert_int_equal(sm.restarts(), before + 2);
   // One epoch without carrier ends the arc: what comes back may have slipped unseen.
   for (int i = 501; i < 700; ++i) {
-    ObsEpoch e =
-        one_sat(i, code_at(i), range_m(i) + kAmbiguity_m + 100 * kLambdaL1_m, 0, i != 650);
+    ObsEpoch e = one_sat(i, code_at(i), range_m(i) + kAmbiguity_m + 100 * kLambdaL1_m, 0, i != 650);
     sm.apply(e, cfg);
     if (i == 650 || i == 651) assert_near(e.sats[0].get("C1C"), code_at(i), 1e-9);  // raw
     if (i > 660) assert_near(e.sats[0].get("C1C"), range_m(i), 0.15);
@@ -269,68 +268,66 @@ void test_displacement_recovers_motion(void **) {
   }
 }
 
-void test_displacement_slip_and_limits(void **) {
+// The two epochs of a still-or-moving test: the first fed as is, the second after `noted`
+// (an epoch seen in between but not fed: loss-of-lock marks, power failure) with a slip of
+// one cycle on satellite index slip_sat (-1: none). Returns what the second update says.
+bool two_epochs(CarrierDisplacement &d, const Sky &s, const Eigen::Vector3d &move,
+                Eigen::Vector3d &delta, int slip_sat = -1, std::vector<SatId> *slipped = nullptr,
+                int lli_between = 0, bool power_failure_between = false) {
   const SppConfig cfg = gps_only();
-  const Eigen::Vector3d move(0.0, 0.0, 0.4);
-  const Sky s = sky(7);
   ObsEpoch e;
   Solution sol;
+  make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
+  d.update(e, sol, cfg, delta);
+  ObsEpoch between = e;
+  for (int i = 0; i < lli_between; ++i) between.sats[i].values[1].lli = 1;
+  if (power_failure_between) between.flag = 1;
+  d.note(between);
+  make_epoch(s, 1, kRx + move, 0.0, kRx + move, e, sol, slip_sat);
+  return d.update(e, sol, cfg, delta, slipped);
+}
+
+void test_displacement_slip_and_limits(void **) {
+  const Eigen::Vector3d move(0.0, 0.0, 0.4);
+  const Sky s = sky(7);
   Eigen::Vector3d delta;
   {
     // One cycle slipped on satellite 2: excluded, the motion is still right.
     CarrierDisplacement d;
-    make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
-    d.update(e, sol, cfg, delta);
-    make_epoch(s, 1, kRx + move, 0.0, kRx + move, e, sol, 2);
     std::vector<SatId> slipped;
-    assert_true(d.update(e, sol, cfg, delta, &slipped));
+    assert_true(two_epochs(d, s, move, delta, 2, &slipped));
     assert_true((delta - move).norm() < 1e-6);
     assert_int_equal(slipped.size(), 1);
     assert_int_equal(slipped[0].prn, 3);  // the smoother is told which one
   }
   {
     // Four satellites: no redundancy to see a slip with, refused.
-    const Sky four = sky(4);
     CarrierDisplacement d;
-    make_epoch(four, 0, kRx, 0.0, kRx, e, sol);
-    d.update(e, sol, cfg, delta);
-    make_epoch(four, 1, kRx + move, 0.0, kRx + move, e, sol);
-    assert_false(d.update(e, sol, cfg, delta));
+    assert_false(two_epochs(d, sky(4), move, delta));
   }
   {
     // A gap longer than max_gap_s breaks the chain.
     DisplacementConfig dc;
     dc.max_gap_s = 20.0;
     CarrierDisplacement d(dc);
-    make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
-    d.update(e, sol, cfg, delta);
-    make_epoch(s, 1, kRx + move, 0.0, kRx + move, e, sol);
-    assert_false(d.update(e, sol, cfg, delta));
+    assert_false(two_epochs(d, s, move, delta));
   }
   {
-    // Loss of lock flagged on three satellites at an epoch in between that is not fed
-    // (an untrusted fix): note() drops them, four are left, refused.
+    // Loss of lock flagged on three satellites at an epoch in between that is not fed (an
+    // untrusted fix): note() drops them, four are left, refused. Likewise a power failure.
     CarrierDisplacement d;
-    make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
-    d.update(e, sol, cfg, delta);
-    ObsEpoch between = e;
-    for (int i = 0; i < 3; ++i) between.sats[i].values[1].lli = 1;
-    d.note(between);
-    make_epoch(s, 1, kRx + move, 0.0, kRx + move, e, sol);
-    assert_false(d.update(e, sol, cfg, delta));
-    // A power failure (epoch flag 1) breaks everything.
+    assert_false(two_epochs(d, s, move, delta, -1, nullptr, 3));
     CarrierDisplacement p;
-    make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
-    p.update(e, sol, cfg, delta);
-    ObsEpoch power = e;
-    power.flag = 1;
-    p.note(power);
-    make_epoch(s, 1, kRx + move, 0.0, kRx + move, e, sol);
-    assert_false(p.update(e, sol, cfg, delta));
+    assert_false(two_epochs(p, s, move, delta, -1, nullptr, 0, true));
+    CarrierDisplacement ok;  // and with nothing in between the same epochs do chain
+    assert_true(two_epochs(ok, s, move, delta));
   }
   {
-    // Loss of lock flagged on three of seven: four left, refused.
+    // Loss of lock flagged at the second epoch itself on three of seven: refused.
     CarrierDisplacement d;
+    const SppConfig cfg = gps_only();
+    ObsEpoch e;
+    Solution sol;
     make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
     d.update(e, sol, cfg, delta);
     make_epoch(s, 1, kRx + move, 0.0, kRx + move, e, sol);

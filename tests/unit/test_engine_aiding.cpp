@@ -19,23 +19,6 @@ apvt_config engine_config() {
   return c;
 }
 
-// Keeps the two highest satellites of an epoch.
-void keep_two_highest(ObsEpoch &ep, const NavContext &nav) {
-  const Geodetic g = geodetic_from_ecef(kTruth);
-  std::vector<std::pair<double, SatObs>> v;
-  for (const SatObs &so : ep.sats) {
-    SatState st;
-    const Ephemeris *e = nav.ephemerides.select(so.sat, ep.time);
-    assert_non_null(e);
-    sat_state(*e, ep.time, st);
-    double az, el;
-    azimuth_elevation(g, st.position_m - kTruth, az, el);
-    v.push_back({el, so});
-  }
-  std::sort(v.begin(), v.end(), [](auto &a, auto &b) { return a.first > b.first; });
-  ep.sats = {v[0].second, v[1].second};
-}
-
 struct Run {
   std::vector<Solution> open, blocked;
 };

@@ -39,20 +39,6 @@ ObsValue *find(SatObs &so, const char *code) {
   return nullptr;
 }
 
-void keep_two_highest(ObsEpoch &ep, const NavContext &nav) {
-  const Geodetic g = geodetic_from_ecef(kTruth);
-  std::vector<std::pair<double, SatObs>> v;
-  for (const SatObs &so : ep.sats) {
-    SatState st;
-    sat_state(*nav.ephemerides.select(so.sat, ep.time), ep.time, st);
-    double az, el;
-    azimuth_elevation(g, st.position_m - kTruth, az, el);
-    v.push_back({el, so});
-  }
-  std::sort(v.begin(), v.end(), [](auto &a, auto &b) { return a.first > b.first; });
-  ep.sats = {v[0].second, v[1].second};
-}
-
 void test_faults(void **) {
   apvt_config c;
   apvt_config_default(&c);
