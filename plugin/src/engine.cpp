@@ -220,17 +220,17 @@ apvt_status Engine::solve(const ObsEpoch &epoch, Solution &sol) {
   status_.smoothing_restarts = smoother_.restarts();
   // Only self-contained fixes with good geometry calibrate the aiding (the paper's PDOP < 6);
   // an aided fix feeding its own aids would close the loop on their errors.
-  if (sol.mode == SolutionMode::Full && sol.valid && cfg_.aiding) {
+  if (sol.mode == SolutionMode::Full && sol.valid) {
     bool stationary = false;
     Eigen::Vector3d delta_m;
     std::vector<SatId> slipped;
-    if ((cfg_.baro_drift_window_s > 0 || smoother_.enabled()) &&
+    if (((cfg_.aiding && cfg_.baro_drift_window_s > 0) || smoother_.enabled()) &&
         displacement_.update(*input, sol, spp_, delta_m, &slipped))
       stationary = delta_m.norm() <= kStillStep_m + kStillSpeed_mps * (sol.time - last_trusted_);
     // A slip too small for the smoother's code test, caught by the carrier differences.
     for (const SatId &s : slipped) smoother_.restart(s);
     last_trusted_ = sol.time;
-    calibrate(sol, stationary);
+    if (cfg_.aiding) calibrate(sol, stationary);
   }
   if (sol.valid) {
     have_prior_ = true;
