@@ -44,15 +44,7 @@ bool RinexSource::open(const RinexSourceOptions &o, std::string &err) {
 
   if (!o.scenario.empty()) {
     ScenarioSpec spec;
-    std::string serr;
-    if (!parse_scenario(o.scenario, spec, serr)) {
-      err = "--scenario: " + serr;
-      return false;
-    }
-    if (!o.scenario_every.empty() && !parse_duration_s(o.scenario_every, spec.every_s)) {
-      err = "--scenario-every: '" + o.scenario_every + "' is not a duration (2h, 90m, 3600)";
-      return false;
-    }
+    if (!parse_scenario_options(o.scenario, o.scenario_every, spec, err)) return false;
     // The satellite choice at block start needs the receiver position; a publisher has no
     // fix, so it takes the surveyed position from the header. Elevations from it differ from
     // the last fix's by microradians: the same pair is kept.
@@ -62,14 +54,7 @@ bool RinexSource::open(const RinexSourceOptions &o, std::string &err) {
           "--scenario needs APPROX POSITION XYZ in the observation header (none in " + o.obs + ")";
       return false;
     }
-    GpsTime last = first_.time;
-    {
-      Diagnostics scan_diag;
-      RinexObsReader scan;
-      ObsEpoch e;
-      if (scan.open(o.obs, scan_diag))
-        while (scan.next(e, scan_diag)) last = e.time;
-    }
+    const GpsTime last = last_epoch_time(o.obs, first_.time);
     scenario_ = std::make_unique<Scenario>(spec, first_.time, last);
     if (scenario_->windows().empty()) {
       err = "--scenario: no window fits in the data";

@@ -553,6 +553,16 @@ bool RinexObsReader::open(const std::string &path, Diagnostics &diag) {
   return true;
 }
 
+GpsTime last_epoch_time(const std::string &path, const GpsTime &fallback) {
+  GpsTime last = fallback;
+  Diagnostics diag;  // the caller's own reading reports the problems
+  RinexObsReader r;
+  ObsEpoch e;
+  if (r.open(path, diag))
+    while (r.next(e, diag)) last = e.time;
+  return last;
+}
+
 bool RinexObsReader::next(ObsEpoch &epoch, Diagnostics &diag) {
   if (!st_) return false;
   return header_.version < 3 ? next_v2(epoch, diag) : next_v3(epoch, diag);

@@ -75,6 +75,10 @@ class RinexObsReader {
   std::unique_ptr<RinexObsState> st_;
 };
 
+/// Time tag of the last epoch of an observation file, for plans that need the data's span
+/// before reading it (the scenario's windows); fallback if the file yields none.
+GpsTime last_epoch_time(const std::string &path, const GpsTime &fallback);
+
 struct NavData {
   std::vector<Ephemeris> ephemerides;  ///< GPS and BDS records (other systems counted, skipped)
   KlobucharParams gps_iono;            ///< "ION ALPHA/BETA" or "IONOSPHERIC CORR GPSA/GPSB"

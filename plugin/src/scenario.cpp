@@ -37,6 +37,20 @@ bool parse_duration_s(const std::string &t, double &s) {
   return true;
 }
 
+bool parse_scenario_options(const std::string &scenario, const std::string &every,
+                            ScenarioSpec &spec, std::string &err) {
+  std::string why;
+  if (!parse_scenario(scenario, spec, why)) {
+    err = "--scenario: " + why;
+    return false;
+  }
+  if (!every.empty() && !parse_duration_s(every, spec.every_s)) {
+    err = "--scenario-every: '" + every + "' is not a duration (2h, 90m, 3600)";
+    return false;
+  }
+  return true;
+}
+
 namespace {
 
 bool parse_hms(const std::string &t, double &sod) {

@@ -34,6 +34,10 @@ struct ScenarioSpec {
 bool parse_scenario(const std::string &text, ScenarioSpec &spec, std::string &err);
 /// "2h", "30m", "45s", "90" (seconds).
 bool parse_duration_s(const std::string &text, double &seconds);
+/// The --scenario and --scenario-every options together (every may be empty: one window),
+/// as apvt-solve and apvt-rinex-pub take them; err names the option that was wrong.
+bool parse_scenario_options(const std::string &scenario, const std::string &every,
+                            ScenarioSpec &spec, std::string &err);
 
 enum class Phase : uint8_t { Outside, Open, Blocked };
 const char *phase_name(Phase p);

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "clock.hpp"
 #include "plot.hpp"
 
@@ -62,23 +63,10 @@ bool parse_args(int argc, char **argv, Args &a) {
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     auto val = [&](std::string &dst) {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "apvt-clock: %s needs a value\n", k.c_str());
-        return false;
-      }
-      dst = argv[++i];
-      return true;
+      return apvt::cli::take_value(argc, argv, i, "apvt-clock", dst);
     };
     auto num = [&](double &dst) {
-      std::string v;
-      if (!val(v)) return false;
-      char *end = nullptr;
-      dst = std::strtod(v.c_str(), &end);
-      if (end != v.c_str() + v.size() || !std::isfinite(dst)) {
-        std::fprintf(stderr, "apvt-clock: %s wants a number, got '%s'\n", k.c_str(), v.c_str());
-        return false;
-      }
-      return true;
+      return apvt::cli::take_number(argc, argv, i, "apvt-clock", dst);
     };
     std::string v;
     double d = 0;

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "plot.hpp"
 #include "report.hpp"
 
@@ -49,31 +50,18 @@ struct Args {
   long plot_window = -1;  // -1: all
 };
 
-bool parse_truth(const std::string &s, double truth[3]) {
-  const auto f = score::split(s, ", \t", false);
-  if (f.size() != 3) return false;
-  for (int i = 0; i < 3; ++i)
-    if (!score::parse_double(f[i], truth[i]) || !std::isfinite(truth[i])) return false;
-  return std::sqrt(truth[0] * truth[0] + truth[1] * truth[1] + truth[2] * truth[2]) > 1e6;
-}
-
 bool parse_args(int argc, char **argv, Args &a) {
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     auto val = [&](std::string &dst) {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "apvt-report: %s needs a value\n", k.c_str());
-        return false;
-      }
-      dst = argv[++i];
-      return true;
+      return apvt::cli::take_value(argc, argv, i, "apvt-report", dst);
     };
     std::string v;
     if (k == "--solution") {
       if (!val(a.solution)) return false;
     } else if (k == "--truth") {
       if (!val(v)) return false;
-      if (!parse_truth(v, a.truth)) {
+      if (!score::parse_truth(v, a.truth)) {
         std::fprintf(stderr, "apvt-report: bad --truth '%s' (want X,Y,Z ECEF metres)\n", v.c_str());
         return false;
       }

@@ -92,14 +92,6 @@ void print_csv(const std::string &scope, const std::vector<Row> &rows) {
   }
 }
 
-bool parse_truth(const std::string &s, double truth[3]) {
-  const auto f = apvt::score::split(s, ", \t", false);
-  if (f.size() != 3) return false;
-  for (int i = 0; i < 3; ++i)
-    if (!apvt::score::parse_double(f[i], truth[i]) || !std::isfinite(truth[i])) return false;
-  return std::sqrt(truth[0] * truth[0] + truth[1] * truth[1] + truth[2] * truth[2]) > 1e6;
-}
-
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -128,7 +120,7 @@ int main(int argc, char **argv) {
         v += std::string(" ") + argv[i + 1] + " " + argv[i + 2];
         i += 2;
       }
-      if (!parse_truth(v, truth)) {
+      if (!apvt::score::parse_truth(v, truth)) {
         std::cerr << "apvt-score: bad --truth '" << v << "' (want X,Y,Z ECEF metres)\n";
         return 2;
       }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "apvt/apvt.h"
+#include "cli.hpp"
 #include "engine.hpp"
 #include "geodesy.hpp"
 #include "rinex.hpp"
@@ -50,12 +51,7 @@ bool parse_args(int argc, char **argv, Args &a) {
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
     auto val = [&](std::string &dst) {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "apvt-solve: %s needs a value\n", k.c_str());
-        return false;
-      }
-      dst = argv[++i];
-      return true;
+      return apvt::cli::take_value(argc, argv, i, "apvt-solve", dst);
     };
     std::string v;
     if (k == "--obs") {
@@ -244,20 +240,11 @@ int main(int argc, char **argv) {
   if (!args.scenario.empty() && have_first) {
     ScenarioSpec spec;
     std::string serr;
-    if (!parse_scenario(args.scenario, spec, serr) ||
-        (!args.scenario_every.empty() && !parse_duration_s(args.scenario_every, spec.every_s))) {
-      std::fprintf(stderr, "apvt-solve: --scenario: %s\n",
-                   serr.empty() ? "bad --scenario-every duration" : serr.c_str());
+    if (!parse_scenario_options(args.scenario, args.scenario_every, spec, serr)) {
+      std::fprintf(stderr, "apvt-solve: %s\n", serr.c_str());
       return 2;
     }
-    GpsTime last = epoch.time;
-    {
-      Diagnostics scan_diag;
-      RinexObsReader scan;
-      ObsEpoch e;
-      if (scan.open(args.obs, scan_diag))
-        while (scan.next(e, scan_diag)) last = e.time;
-    }
+    const GpsTime last = last_epoch_time(args.obs, epoch.time);
     scenario = std::make_unique<Scenario>(spec, epoch.time, last);
     if (scenario->windows().empty()) {
       std::fprintf(stderr, "apvt-solve: --scenario: no window fits in the data\n");

@@ -137,6 +137,16 @@ inline bool parse_int(const std::string &text, long &v) {
   return end == s.c_str() + s.size();
 }
 
+/// "X,Y,Z" (or blank-separated) ECEF metres of a surveyed position: three finite numbers
+/// at least 1000 km from the Earth's centre.
+inline bool parse_truth(const std::string &s, double truth[3]) {
+  const auto f = split(s, ", \t", false);
+  if (f.size() != 3) return false;
+  for (int i = 0; i < 3; ++i)
+    if (!parse_double(f[i], truth[i]) || !std::isfinite(truth[i])) return false;
+  return std::sqrt(truth[0] * truth[0] + truth[1] * truth[1] + truth[2] * truth[2]) > 1e6;
+}
+
 inline std::string lower(std::string s) {
   for (char &c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
