@@ -9,8 +9,10 @@
 //    decimal degrees (default), in "d m s" (-g) or ECEF x/y/z (-e). RTKLIB omits epochs
 //    without a solution, so their count must come from elsewhere (--epochs).
 // Errors are expressed in the local East/North/Up frame at the truth position (GeographicLib).
-// Header-only so the unit tests can use it without another library target.
+// Header-only; calendar conversion from the library (gnss_time).
 #pragma once
+
+#include "gnss_time.hpp"
 
 #include <GeographicLib/Geocentric.hpp>
 #include <algorithm>
@@ -155,16 +157,6 @@ inline std::string lower(std::string s) {
 // ---------------------------------------------------------------------------------------------
 // time
 
-/// Days from 1970-01-01 to the given proleptic Gregorian date (H. Hinnant's algorithm).
-inline int64_t days_from_civil(int64_t y, unsigned m, unsigned d) {
-  y -= m <= 2;
-  const int64_t era = (y >= 0 ? y : y - 399) / 400;
-  const unsigned yoe = static_cast<unsigned>(y - era * 400);
-  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
-  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-  return era * 146097 + static_cast<int64_t>(doe) - 719468;
-}
-
 /// GPS-time key in ms from week and seconds of week.
 inline int64_t gps_ms(long week, double tow) {
   return static_cast<int64_t>(week) * kMsPerWeek + static_cast<int64_t>(std::llround(tow * 1e3));
@@ -183,9 +175,15 @@ inline bool calendar_ms(const std::string &date, const std::string &clock, int64
   if (mo < 1 || mo > 12 || da < 1 || da > 31 || h < 0 || h > 23 || mi < 0 || mi > 59 || s < 0 ||
       s >= 61)
     return false;
-  const int64_t days = days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(da)) -
-                       days_from_civil(1980, 1, 6);
-  ms = days * 86400000LL + (h * 3600LL + mi * 60LL) * 1000LL + std::llround(s * 1e3);
+  CivilTime civil;
+  civil.year = static_cast<int>(y);
+  civil.month = static_cast<int>(mo);
+  civil.day = static_cast<int>(da);
+  civil.hour = static_cast<int>(h);
+  civil.minute = static_cast<int>(mi);
+  civil.second = s;
+  const GpsTime t = gps_from_civil(civil);
+  ms = gps_ms(t.week, t.tow_s);
   return true;
 }
 
