@@ -28,14 +28,9 @@ APVT_CONFIG=""
 usage() { sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 
 while [[ $# -gt 0 ]]; do
+  if bench_option "$1" "${2-}"; then shift 2; continue; fi
   case "$1" in
-    --bin) BIN=$2; shift 2 ;;
-    --data) DATA=$2; shift 2 ;;
-    --out) OUT=$2; shift 2 ;;
     --runs) RUNS=$2; shift 2 ;;
-    --only) ONLY=$2; shift 2 ;;
-    --rnx2rtkp) RNX2RTKP=$2; shift 2 ;;
-    --apvt-config) APVT_CONFIG=$2; shift 2 ;;
     -h | --help) usage; exit 0 ;;
     *) echo "bench: unknown argument $1" >&2; usage >&2; exit 2 ;;
   esac

@@ -80,3 +80,18 @@ count_epochs() {
 apvt_solve_ok() {
   [[ -x "$1/apvt-solve" ]] && "$1/apvt-solve" --help >/dev/null 2>&1
 }
+
+# bench_option OPT VALUE: the options both scripts take (--bin --data --out --only --rnx2rtkp
+# --apvt-config), setting BIN DATA OUT ONLY RNX2RTKP APVT_CONFIG. Status 0 when OPT is one of
+# them (the caller then shifts 2), 1 otherwise.
+bench_option() {
+  case "$1" in
+    --bin) BIN=$2 ;;
+    --data) DATA=$2 ;;
+    --out) OUT=$2 ;;
+    --only) ONLY=$2 ;;
+    --rnx2rtkp) RNX2RTKP=$2 ;;
+    --apvt-config) APVT_CONFIG=$2 ;;
+    *) return 1 ;;
+  esac
+}
