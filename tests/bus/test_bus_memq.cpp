@@ -48,27 +48,40 @@ void publish_navigation(lcm::LCM &lcm, const apvt_bus::Channels &ch,
   }
 }
 
+// What each test starts from: the node on memq://, a collector of its output, and the USNO
+// source opened with its navigation already published.
+struct Rig {
+  lcm::LCM lcm{"memq://"};
+  apvt_bus::BusConfig bus;
+  apvt_bus::Node node;
+  Collector got;
+  apvt_sensors::RinexSource src;
+  Rig(const apvt_sensors::RinexSourceOptions &o, const apvt_bus::BusConfig &b)
+      : bus(b), node(lcm, o.cfg, bus) {
+    assert_true(lcm.good());
+    assert_true(node.ok());
+    node.set_quiet(true);
+    got.subscribe(lcm, bus.channels.pvt, bus.channels.status);
+    std::string err;
+    assert_true(src.open(o, err));
+    publish_navigation(lcm, bus.channels, src);
+  }
+};
+
 // The whole path, and the offline path beside it, on the first two hours of the USNO day,
 // with the paper's blockage (two satellites left for 40 of every 60 minutes) and the day's own
 // barometer, so that the aided modes cross the bus too.
 void every_epoch_one_solution(void **) {
   const long kEpochs = 240;
-  lcm::LCM lcm("memq://");
-  assert_true(lcm.good());
   apvt_sensors::RinexSourceOptions o = usno_options(kEpochs);
   o.scenario = "open=20m,blocked=40m,start=00:00:00,keep=highest2";
   o.scenario_every = "1h";
-  apvt_bus::BusConfig bus;
-  apvt_bus::Node node(lcm, o.cfg, bus);
-  assert_true(node.ok());
-  node.set_quiet(true);
-  Collector got;
-  got.subscribe(lcm, bus.channels.pvt, bus.channels.status);
-
-  apvt_sensors::RinexSource src;
-  std::string err;
-  assert_true(src.open(o, err));
-  publish_navigation(lcm, bus.channels, src);
+  Rig rig(o, apvt_bus::BusConfig());
+  lcm::LCM &lcm = rig.lcm;
+  const apvt_bus::BusConfig &bus = rig.bus;
+  apvt_bus::Node &node = rig.node;
+  Collector &got = rig.got;
+  apvt_sensors::RinexSource &src = rig.src;
 
   apvt::MetData met;
   apvt::Diagnostics diag;
@@ -162,19 +175,15 @@ void publish_raw(lcm::LCM &lcm, const std::string &channel, T &m) {
 // Each kind of bad input, one after the other between good epochs: counted on its channel,
 // named in last_error, skipped; the good epochs around it are all answered.
 void bad_input_is_counted_and_skipped(void **) {
-  lcm::LCM lcm("memq://");
   apvt_sensors::RinexSourceOptions o = usno_options(12);
-  apvt_bus::BusConfig bus;
-  bus.channels.obs = "TEST_OBS";  // non-default names must be honoured everywhere
-  apvt_bus::Node node(lcm, o.cfg, bus);
-  assert_true(node.ok());
-  node.set_quiet(true);
-  Collector got;
-  got.subscribe(lcm, bus.channels.pvt, bus.channels.status);
-  apvt_sensors::RinexSource src;
-  std::string err;
-  assert_true(src.open(o, err));
-  publish_navigation(lcm, bus.channels, src);
+  apvt_bus::BusConfig test_bus;
+  test_bus.channels.obs = "TEST_OBS";  // non-default names must be honoured everywhere
+  Rig rig(o, test_bus);
+  lcm::LCM &lcm = rig.lcm;
+  const apvt_bus::BusConfig &bus = rig.bus;
+  apvt_bus::Node &node = rig.node;
+  Collector &got = rig.got;
+  apvt_sensors::RinexSource &src = rig.src;
 
   std::vector<apvt::obs_epoch_t> epochs;
   apvt::ObsEpoch e;
@@ -322,15 +331,11 @@ void bad_input_is_counted_and_skipped(void **) {
 // Sequence gaps are loss; a restart from 0 is not, and neither is a message refused for its
 // content (it arrived).
 void lost_messages_are_counted(void **) {
-  lcm::LCM lcm("memq://");
-  apvt_sensors::RinexSourceOptions o = usno_options(8);
-  apvt_bus::BusConfig bus;
-  apvt_bus::Node node(lcm, o.cfg, bus);
-  node.set_quiet(true);
-  apvt_sensors::RinexSource src;
-  std::string err;
-  assert_true(src.open(o, err));
-  publish_navigation(lcm, bus.channels, src);
+  Rig rig(usno_options(8), apvt_bus::BusConfig());
+  lcm::LCM &lcm = rig.lcm;
+  const apvt_bus::BusConfig &bus = rig.bus;
+  apvt_bus::Node &node = rig.node;
+  apvt_sensors::RinexSource &src = rig.src;
   apvt::ObsEpoch e;
   apvt::Phase ph;
   int w;
