@@ -42,6 +42,11 @@ bool LineReader::failed() const {
 }
 
 bool LineReader::next(std::string &line) {
+  if (has_pending_) {
+    has_pending_ = false;
+    line.swap(pending_);
+    return true;
+  }
   line.clear();
   if (!impl_ || !impl_->f) return false;
   bool any = false;
@@ -64,6 +69,13 @@ bool LineReader::next(std::string &line) {
 }
 
 namespace {
+
+/// The next line and its number (for diagnostics), through LineReader's one-line push-back.
+bool next_numbered(LineReader &in, std::string &line, long &no) {
+  if (!in.next(line)) return false;
+  no = in.line_number();
+  return true;
+}
 
 // ---------------------------------------------------------------------------------------------
 // Fixed-column field parsing. Fields past the end of a line are blank: writers strip
@@ -212,9 +224,6 @@ struct RinexObsState {
   std::string path;
   std::string line, data;  ///< reused buffers: no allocation per epoch in the steady state
   std::vector<SatId> sats;
-  std::string pending;
-  long pending_no = 0;
-  bool has_pending = false;
   double time_offset_s = 0;  ///< added to the file's calendar epochs to reach GPST
   int header_leap_s = -1;    ///< GPS-UTC from "LEAP SECONDS", -1 if absent
   bool have_first_obs = false;
@@ -231,23 +240,6 @@ struct RinexObsState {
   Sys scale_sys = Sys::Unknown;
   double scale_value = 1;
   size_t v2_nobs = 0;
-
-  bool get(LineReader &in, std::string &l, long &no) {
-    if (has_pending) {
-      has_pending = false;
-      l.swap(pending);
-      no = pending_no;
-      return true;
-    }
-    if (!in.next(l)) return false;
-    no = in.line_number();
-    return true;
-  }
-  void push_back(const std::string &l, long no) {
-    pending = l;
-    pending_no = no;
-    has_pending = true;
-  }
 };
 
 namespace {
@@ -581,14 +573,14 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
   // so nothing good after the damage is lost.
   auto resync = [&]() {
     long dno;
-    while (st.get(in_, data, dno))
+    while (next_numbered(in_, data, dno))
       if (plausible_v2_epoch(data)) {
-        st.push_back(data, dno);
+        in_.unread(data);
         return;
       }
   };
   for (;;) {
-    if (!st.get(in_, l, no)) {
+    if (!next_numbered(in_, l, no)) {
       if (in_.failed()) diag.add(st.path, in_.line_number(), "read error (truncated file?)");
       return false;
     }
@@ -605,10 +597,10 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
       // Event: the count is the number of special records (header lines) that follow.
       for (int i = 0; i < nsat; ++i) {
         long dno;
-        if (!st.get(in_, data, dno)) break;
+        if (!next_numbered(in_, data, dno)) break;
         if (plausible_v2_epoch(data)) {
           diag.add(st.path, dno, "event record shorter than announced");
-          st.push_back(data, dno);
+          in_.unread(data);
           break;
         }
         obs_header_line(data, dno, header_, st, diag);
@@ -636,8 +628,9 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
     const std::string *src = &l;
     for (int i = 0; i < nsat && list_ok; ++i) {
       if (i > 0 && i % 12 == 0) {
-        if (!st.get(in_, data, list_no) || plausible_v2_epoch(data) || !blank_range(data, 0, 32)) {
-          if (plausible_v2_epoch(data)) st.push_back(data, list_no);
+        if (!next_numbered(in_, data, list_no) || plausible_v2_epoch(data) ||
+            !blank_range(data, 0, 32)) {
+          if (plausible_v2_epoch(data)) in_.unread(data);
           list_ok = false;
           break;
         }
@@ -656,9 +649,9 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
     if (flag == 6) {  // cycle-slip records in observation format: not observations
       for (size_t i = 0; i < static_cast<size_t>(nsat) * lines_per_sat; ++i) {
         long dno;
-        if (!st.get(in_, data, dno)) break;
+        if (!next_numbered(in_, data, dno)) break;
         if (plausible_v2_epoch(data)) {
-          st.push_back(data, dno);
+          in_.unread(data);
           break;
         }
       }
@@ -680,14 +673,14 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
       long bad_no = 0;
       for (size_t k = 0; k < lines_per_sat; ++k) {
         long dno;
-        if (!st.get(in_, data, dno)) {
+        if (!next_numbered(in_, data, dno)) {
           diag.add(st.path, in_.line_number(), "file ends inside an epoch");
           truncated = true;
           break;
         }
         if (plausible_v2_epoch(data)) {
           diag.add(st.path, dno, "epoch has fewer observation lines than announced");
-          st.push_back(data, dno);
+          in_.unread(data);
           truncated = true;
           break;
         }
@@ -726,14 +719,14 @@ bool RinexObsReader::next_v3(ObsEpoch &epoch, Diagnostics &diag) {
   long no = 0;
   auto to_next_epoch = [&]() {
     long dno;
-    while (st.get(in_, data, dno))
+    while (next_numbered(in_, data, dno))
       if (!data.empty() && data[0] == '>') {
-        st.push_back(data, dno);
+        in_.unread(data);
         return;
       }
   };
   for (;;) {
-    if (!st.get(in_, l, no)) {
+    if (!next_numbered(in_, l, no)) {
       if (in_.failed()) diag.add(st.path, in_.line_number(), "read error (truncated file?)");
       return false;
     }
@@ -763,10 +756,10 @@ bool RinexObsReader::next_v3(ObsEpoch &epoch, Diagnostics &diag) {
       // observations. The count is honoured but a '>' ends the block early.
       for (int i = 0; i < nsat; ++i) {
         long dno;
-        if (!st.get(in_, data, dno)) break;
+        if (!next_numbered(in_, data, dno)) break;
         if (!data.empty() && data[0] == '>') {
           diag.add(st.path, dno, "event record shorter than announced");
-          st.push_back(data, dno);
+          in_.unread(data);
           break;
         }
         if (flag <= 5) obs_header_line(data, dno, header_, st, diag);
@@ -788,13 +781,13 @@ bool RinexObsReader::next_v3(ObsEpoch &epoch, Diagnostics &diag) {
     size_t n = 0;
     for (int i = 0; i < nsat; ++i) {
       long dno;
-      if (!st.get(in_, data, dno)) {
+      if (!next_numbered(in_, data, dno)) {
         diag.add(st.path, in_.line_number(), "file ends inside an epoch");
         break;
       }
       if (!data.empty() && data[0] == '>') {
         diag.add(st.path, dno, "epoch has fewer satellite lines than announced");
-        st.push_back(data, dno);
+        in_.unread(data);
         break;
       }
       SatId sat;
@@ -970,23 +963,10 @@ bool read_rinex_nav(const std::string &path, NavData &nav, Diagnostics &diag) {
   const NavLayout lay = v3 ? NavLayout{23, 4} : NavLayout{22, 3};
   std::vector<std::string> rec;
   std::vector<long> rec_no;
-  std::string pending;
-  long pending_no = 0;
-  bool has_pending = false, stray_reported = false;
-  auto get = [&](std::string &s, long &no) {
-    if (has_pending) {
-      has_pending = false;
-      s.swap(pending);
-      no = pending_no;
-      return true;
-    }
-    if (!in.next(s)) return false;
-    no = in.line_number();
-    return true;
-  };
+  bool stray_reported = false;
   for (;;) {
     long no;
-    if (!get(l, no)) break;
+    if (!next_numbered(in, l, no)) break;
     if (!is_record_start(l, v3)) {
       // Blank lines are harmless; other continuation lines here are left over from a broken
       // record (reported once per run of stray lines).
@@ -1003,11 +983,9 @@ bool read_rinex_nav(const std::string &path, NavData &nav, Diagnostics &diag) {
     const bool full_length = v3 ? (l[0] == 'G' || l[0] == 'C') : file_sys == 'G';
     std::string c;
     long cno;
-    while (get(c, cno)) {
+    while (next_numbered(in, c, cno)) {
       if (is_record_start(c, v3)) {
-        pending.swap(c);
-        pending_no = cno;
-        has_pending = true;
+        in.unread(std::move(c));
         break;
       }
       rec.push_back(c);

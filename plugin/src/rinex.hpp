@@ -24,6 +24,12 @@ class LineReader {
   bool open(const std::string &path);
   /// Next line without the trailing newline / CR; false at end of file.
   bool next(std::string &line);
+  /// Gives back the line next() just returned (a record reader that read one line too far):
+  /// the following next() returns it again, and line_number() stays that line's.
+  void unread(std::string line) {
+    pending_ = std::move(line);
+    has_pending_ = true;
+  }
   long line_number() const { return line_no_; }
   const std::string &path() const { return path_; }
   /// True when reading stopped on an error (e.g. a truncated .gz) rather than at the end:
@@ -35,6 +41,8 @@ class LineReader {
   std::unique_ptr<Impl> impl_;
   std::string path_;
   long line_no_ = 0;
+  std::string pending_;
+  bool has_pending_ = false;
 };
 
 struct ObsHeader {
