@@ -25,6 +25,20 @@ void print_diags(const Diagnostics &d) {
 
 #define REQUIRE_FILE(p) APVT_REQUIRE_DATA(p)
 
+/// A shared-data nav or met file (read_rinex_nav / read_rinex_met) that must read without a
+/// single diagnostic.
+template <class Data, class Reader>
+Data read_clean(const char *rel, Reader read) {
+  const std::string path = data(rel);
+  REQUIRE_FILE(path);
+  Data out;
+  Diagnostics d;
+  assert_true(read(path, out, d));
+  print_diags(d);
+  assert_int_equal(d.entries.size(), 0);
+  return out;
+}
+
 void test_usno_obs(void **) {
   const std::string path = data("usno-2005-020/usno0200.05o");
   REQUIRE_FILE(path);
@@ -112,13 +126,7 @@ void test_esbc_obs(void **) {
 }
 
 void test_usno_nav(void **) {
-  const std::string path = data("usno-2005-020/brdc0200.05n");
-  REQUIRE_FILE(path);
-  NavData nav;
-  Diagnostics d;
-  assert_true(read_rinex_nav(path, nav, d));
-  print_diags(d);
-  assert_int_equal(d.entries.size(), 0);
+  const NavData nav = read_clean<NavData>("usno-2005-020/brdc0200.05n", read_rinex_nav);
   assert_true(nav.gps_iono.valid);
   assert_int_equal(nav.leap_seconds, 13);
   // 3232 record lines after the header / 8 lines per record.
@@ -132,13 +140,8 @@ void test_usno_nav(void **) {
 }
 
 void test_esbc_nav(void **) {
-  const std::string path = data("esbc-2020-177/ESBC00DNK_R_20201770000_01D_MN.rnx.gz");
-  REQUIRE_FILE(path);
-  NavData nav;
-  Diagnostics d;
-  assert_true(read_rinex_nav(path, nav, d));
-  print_diags(d);
-  assert_int_equal(d.entries.size(), 0);
+  const NavData nav =
+      read_clean<NavData>("esbc-2020-177/ESBC00DNK_R_20201770000_01D_MN.rnx.gz", read_rinex_nav);
   long gps = 0, bds = 0;
   for (const Ephemeris &e : nav.ephemerides) {
     (e.sat.sys == Sys::GPS ? gps : bds)++;
@@ -158,13 +161,7 @@ void test_esbc_nav(void **) {
 }
 
 void test_usno_met(void **) {
-  const std::string path = data("usno-2005-020/usno0200.05m");
-  REQUIRE_FILE(path);
-  MetData met;
-  Diagnostics d;
-  assert_true(read_rinex_met(path, met, d));
-  print_diags(d);
-  assert_int_equal(d.entries.size(), 0);
+  const MetData met = read_clean<MetData>("usno-2005-020/usno0200.05m", read_rinex_met);
   assert_int_equal(met.samples.size(), 288);  // 5 min over 24 h
   for (const MetSample &s : met.samples) {
     assert_true(s.pressure_pa > 1000e2 && s.pressure_pa < 1030e2);
@@ -175,13 +172,8 @@ void test_usno_met(void **) {
 }
 
 void test_pots_met(void **) {
-  const std::string path = data("pots-2023-254/POTS00DEU_R_20232540000_01D_05M_MM.rnx.gz");
-  REQUIRE_FILE(path);
-  MetData met;
-  Diagnostics d;
-  assert_true(read_rinex_met(path, met, d));
-  print_diags(d);
-  assert_int_equal(d.entries.size(), 0);
+  const MetData met = read_clean<MetData>("pots-2023-254/POTS00DEU_R_20232540000_01D_05M_MM.rnx.gz",
+                                          read_rinex_met);
   assert_int_equal(met.samples.size(), 288);
   assert_true(std::fabs(met.sensor_height_m - 132.8177) < 1e-9);
   for (const MetSample &s : met.samples)
