@@ -136,7 +136,7 @@ AidingInput Engine::aiding_at(const GpsTime &t) {
       double sum = 0;
       int n = 0;
       for (const auto &r : kv.second)
-        if (last_calibration_ - r.first <= window + 1e-6) {
+        if (last_calibration_time_ - r.first <= window + 1e-6) {
           sum += r.second;
           ++n;
         }
@@ -178,7 +178,6 @@ void Engine::calibrate(const Solution &sol, bool stationary) {
   const double sigma_u = std::sqrt(std::max(0.0, (R * sol.covariance_m2 * R.transpose())(2, 2)));
   baro_last_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop, stationary);
   baro_average_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop, stationary);
-  last_calibration_ = sol.time;
   for (const SatUse &u : sol.sats) {
     if (!u.used || !std::isfinite(u.residual_m)) continue;
     auto &h = residuals_[u.sat];
@@ -207,11 +206,10 @@ apvt_status Engine::solve(const ObsEpoch &epoch, Solution &sol) {
   displacement_.note(epoch);
   const AidingInput aid = aiding_at(epoch.time);
   const ObsEpoch *input = &epoch;
-  ObsEpoch smoothed;
   if (smoother_.enabled()) {
-    smoothed = epoch;
-    smoother_.apply(smoothed, spp_);
-    input = &smoothed;
+    smoothed_ = epoch;  // assignment into the kept buffer reuses its allocations
+    smoother_.apply(smoothed_, spp_);
+    input = &smoothed_;
   }
   sol = solve_spp(*input, nav_, spp_, last_position_m_, have_met_ ? &met_ : nullptr,
                   cfg_.aiding ? &aid : nullptr);

@@ -63,6 +63,7 @@ class Engine {
   apvt_config cfg_;
   SppConfig spp_;
   CarrierSmoother smoother_;
+  ObsEpoch smoothed_;  // the epoch as solved when smoothing (a buffer kept across epochs)
   CarrierDisplacement displacement_;  // is the receiver still? (the barometer's drift)
   GpsTime last_trusted_;
   KlobucharParams iono_seen_[2];  // GPS, BDS: as the smoother's rates were taken
@@ -87,7 +88,6 @@ class Engine {
   bool follow_clock_ = true, baro_average_fixed_ = false;
   // Post-fit residual of each satellite in the calibration fixes (range_bias_carry).
   std::map<SatId, std::deque<std::pair<GpsTime, double>>> residuals_;
-  GpsTime last_calibration_;
   bool have_prior_ = false;
   GpsTime prior_time_;
   Eigen::Vector3d prior_m_ = Eigen::Vector3d::Zero();
