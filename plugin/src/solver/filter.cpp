@@ -74,6 +74,7 @@ ClockH fit_h_coefficients(const StabilityTable &t) {
     }
   }
   if (!std::isfinite(best)) return out;
+  out.white_pm_s2 = best_c(0) / 3.0;
   out.h0 = best_c(1);
   out.h_1 = best_c(2);
   out.h_2 = best_c(3);
@@ -272,6 +273,11 @@ void NavFilter::propagate(double dt) {
     if (kv.second.amb >= 0) Q(kv.second.amb, kv.second.amb) = fc_.ambiguity_psd_m2ps * dt;
   }
   P_ = F * P_ * F.transpose() + Q;
+  // The jitter of the new epoch is independent of everything before it.
+  x_(kJ) = 0;
+  P_.row(kJ).setZero();
+  P_.col(kJ).setZero();
+  P_(kJ, kJ) = kSpeedOfLight_mps * kSpeedOfLight_mps * clock_h_.white_pm_s2;
   for (const auto &kv : sats_) {
     const int b = kv.second.beta;
     if (b >= 0) P_(b, b) += kv.second.beta_var * (1.0 - phi * phi);
@@ -362,7 +368,7 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
   }
 
   const int n = static_cast<int>(x_.size());
-  auto clock_of = [&](int slot) { return x_(kB) + (slot == 1 ? x_(kIsb) : 0.0); };
+  auto clock_of = [&](int slot) { return x_(kB) + x_(kJ) + (slot == 1 ? x_(kIsb) : 0.0); };
   std::vector<Meas> meas;
   // A receiver clock step (a millisecond of steering) shows as one common code innovation.
   std::vector<double> code_nu;
@@ -390,6 +396,7 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
     Meas c{Kind::Code, r.use_index, u.sat, Eigen::VectorXd::Zero(n), code_nu[i], r.noise_var_m2};
     c.h.segment<3>(kR) = -r.los;
     c.h(kB) = 1.0;
+    c.h(kJ) = 1.0;
     if (r.slot == 1) c.h(kIsb) = 1.0;
     c.h(st.beta) = 1.0;
     meas.push_back(c);
@@ -410,6 +417,7 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
              std::pow(fc_.phase_sigma_m / std::max(0.1, std::sin(u.elevation_rad)), 2)};
       p.h.segment<3>(kR) = -r.los;
       p.h(kB) = 1.0;
+      p.h(kJ) = 1.0;
       if (r.slot == 1) p.h(kIsb) = 1.0;
       p.h(st.amb) = 1.0;
       meas.push_back(p);
@@ -463,10 +471,15 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
       break;
     }
     if (round == 3 || !cfg_.raim_fde) break;
+    // The row to blame is the one with the largest w-test statistic (Baarda): the innovation
+    // vector's projection on that row's fault direction, which accounts for the correlation
+    // the shared states put between rows (a code and a carrier row of one satellite move
+    // together with the position; a code step shows only in their difference).
+    const Eigen::MatrixXd Sinv = ldlt.solve(Eigen::MatrixXd::Identity(m, m));
     int worst = -1;
     double worst_z = 0;
     for (int k = 0; k < m; ++k) {
-      const double z = std::fabs(nu(k)) / std::sqrt(S(k, k));
+      const double z = std::fabs(w(k)) / std::sqrt(std::max(1e-300, Sinv(k, k)));
       if (z > worst_z && meas[idx[k]].kind != Kind::Baro) {
         worst_z = z;
         worst = k;
@@ -503,8 +516,10 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
     if (n_code > 0) last_update_ = epoch.time;
   }
 
-  // A filter that left the snapshot far behind has diverged: start again from it.
-  if (snapshot_good) {
+  // A filter whose own innovations fail and that left the snapshot far behind has diverged:
+  // start again from it. One that passes keeps its state: the snapshot's single-epoch test
+  // lets through faults (a code step of a few sigma) that the filter's prediction catches.
+  if (snapshot_good && !passed) {
     const Eigen::Matrix3d C = P_.block<3, 3>(kR, kR) + snapshot.covariance_m2;
     const Eigen::Vector3d d = position() - snapshot.position_m;
     if (d.dot(C.ldlt().solve(d)) > chi2_quantile_upper(3, cfg_.chi2_alpha)) {
@@ -539,9 +554,12 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
     slots.push_back(r.slot);
   }
   out.n_sats = n_code;
-  out.clock_bias_m = gps ? x_(kB) : x_(kB) + x_(kIsb);
-  out.clock_sigma_m = std::sqrt(std::max(0.0, gps ? P_(kB, kB)
-                                                  : P_(kB, kB) + P_(kIsb, kIsb) + 2 * P_(kB, kIsb)));
+  // The clock of this epoch: its predictable part and this epoch's jitter.
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(x_.size());
+  a(kB) = a(kJ) = 1.0;
+  if (!gps) a(kIsb) = 1.0;
+  out.clock_bias_m = a.dot(x_);
+  out.clock_sigma_m = std::sqrt(std::max(0.0, a.dot(P_ * a)));
   out.isb_m = gps && bds ? x_(kIsb) : 0.0;
   out.chi2 = nis;
   out.dof = static_cast<int>(idx.size());

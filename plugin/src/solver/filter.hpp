@@ -3,7 +3,8 @@
 // from two satellites rests on everything seen before, not only on that epoch's geometry.
 //
 // States (ECEF, SI): position r, velocity v; receiver clock b (GPS time scale) and the BDS
-// offset isb; clock drift d (c x frequency offset); barometric height bias hb and its rate
+// offset isb; clock drift d (c x frequency offset); the clock's white phase jitter j of the
+// epoch (no memory); barometric height bias hb and its rate
 // (the weather's pressure tendency); per satellite
 // a code range bias beta (first-order Gauss-Markov: broadcast orbit and clock, ionosphere and
 // troposphere model errors, correlated over tens of minutes) and a carrier ambiguity A (the
@@ -74,11 +75,15 @@ struct FilterConfig {
 };
 
 /// The oscillator's h-coefficients from its Allan deviations: a non-negative least-squares fit
-/// of AVAR(tau) = a / tau^2 + h0 / (2 tau) + 2 ln2 h_1 + (2 pi^2 / 3) h_2 tau, relative
-/// residuals. The tau^-2 term takes the white phase noise of the fixes the clock log comes
-/// from (the receiver's oscillator is not measured there) and is dropped.
+/// of AVAR(tau) = 3 sigma_x^2 / tau^2 + h0 / (2 tau) + 2 ln2 h_1 + (2 pi^2 / 3) h_2 tau,
+/// relative residuals. The tau^-2 term is white phase noise: the code noise of the fixes the
+/// clock log comes from and the receiver clock's own epoch-to-epoch jitter, which code fixes
+/// cannot tell apart. Integrity takes it all as the clock's (an upper bound): a clock jitter
+/// the filter does not model would show in every carrier row at once and in the 2-satellite
+/// fixes as a position error the covariance does not carry.
 struct ClockH {
   double h0 = kNaN, h_1 = kNaN, h_2 = kNaN;
+  double white_pm_s2 = 0;  ///< sigma_x^2: the clock's white phase noise per epoch [s^2]
   bool ok = false;
 };
 ClockH fit_h_coefficients(const StabilityTable &t);
@@ -114,7 +119,18 @@ class NavFilter {
   int last_dof() const { return last_dof_; }
 
  private:
-  enum Fixed { kR = 0, kV = 3, kB = 6, kIsb = 7, kD = 8, kHb = 9, kHbRate = 10, kFixed = 11 };
+  // kJ: the clock's white phase jitter of this epoch (no memory: reset at every propagation).
+  enum Fixed {
+    kR = 0,
+    kV = 3,
+    kB = 6,
+    kIsb = 7,
+    kD = 8,
+    kHb = 9,
+    kHbRate = 10,
+    kJ = 11,
+    kFixed = 12
+  };
   struct SatStates {
     int beta = -1, amb = -1;  // state indices (-1: none)
     double beta_var = 0;      // the bias's steady-state variance (its elevation's)
