@@ -12,6 +12,20 @@ namespace {
 const GeographicLib::Geocentric &wgs84() {
   return GeographicLib::Geocentric::WGS84();
 }
+
+// GeographicLib hands its rotation out through a std::vector only: one per thread, sized once,
+// so the per-satellite path never allocates.
+std::vector<double> &rotation_buffer() {
+  thread_local std::vector<double> m(9);
+  return m;
+}
+
+// Its matrix maps ENU to ECEF (row-major, columns east, north, up): the transpose is ours.
+Eigen::Matrix3d ecef_to_enu(const std::vector<double> &m) {
+  Eigen::Matrix3d r;
+  r << m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8];
+  return r;
+}
 }  // namespace
 
 Geodetic geodetic_from_ecef(const Eigen::Vector3d &p) {
@@ -35,20 +49,36 @@ double wgs84_semi_minor_m() {
 }
 
 Eigen::Matrix3d enu_rotation(const Geodetic &g) {
-  // GeographicLib returns the ENU -> ECEF rotation (columns east, north, up), row-major.
-  std::vector<double> m(9);
+  std::vector<double> &m = rotation_buffer();
   double x, y, z;
   wgs84().Forward(g.lat_rad / kDegToRad, g.lon_rad / kDegToRad, g.height_m, x, y, z, m);
-  Eigen::Matrix3d enu_to_ecef;
-  enu_to_ecef << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
-  return enu_to_ecef.transpose();
+  return ecef_to_enu(m);
 }
 
-void azimuth_elevation(const Geodetic &g, const Eigen::Vector3d &los, double &az, double &el) {
-  const Eigen::Vector3d enu = enu_rotation(g) * los.normalized();
+EnuFrame enu_frame(const Eigen::Vector3d &p) {
+  std::vector<double> &m = rotation_buffer();
+  double lat, lon, h;
+  wgs84().Reverse(p.x(), p.y(), p.z(), lat, lon, h, m);
+  EnuFrame f;
+  f.geo = {lat * kDegToRad, lon * kDegToRad, h};
+  f.rotation = ecef_to_enu(m);
+  return f;
+}
+
+namespace {
+void az_el_of_enu(const Eigen::Vector3d &enu, double &az, double &el) {
   az = std::atan2(enu.x(), enu.y());
   if (az < 0) az += 2 * M_PI;
   el = std::asin(std::max(-1.0, std::min(1.0, enu.z())));
+}
+}  // namespace
+
+void azimuth_elevation(const Geodetic &g, const Eigen::Vector3d &los, double &az, double &el) {
+  az_el_of_enu(enu_rotation(g) * los.normalized(), az, el);
+}
+
+void azimuth_elevation(const EnuFrame &f, const Eigen::Vector3d &los, double &az, double &el) {
+  az_el_of_enu(f.rotation * los.normalized(), az, el);
 }
 
 }  // namespace apvt

@@ -20,8 +20,20 @@ double wgs84_semi_minor_m();
 /// Rotation whose rows are the east, north and up unit vectors at g: enu = R * d_ecef.
 Eigen::Matrix3d enu_rotation(const Geodetic &g);
 
+/// A position's geodetic coordinates and ENU rotation from one conversion (GeographicLib's
+/// Reverse returns the rotation with the coordinates): for code that needs both, once per
+/// position rather than once per satellite. No heap allocation.
+struct EnuFrame {
+  Geodetic geo;
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< rows east, north, up
+};
+EnuFrame enu_frame(const Eigen::Vector3d &ecef_m);
+
 /// Azimuth (rad, from north, clockwise) and elevation (rad) of a line-of-sight vector.
 void azimuth_elevation(const Geodetic &g, const Eigen::Vector3d &los_ecef, double &az_rad,
+                       double &el_rad);
+/// The same in a frame already computed (the solver's per-satellite loop).
+void azimuth_elevation(const EnuFrame &f, const Eigen::Vector3d &los_ecef, double &az_rad,
                        double &el_rad);
 
 }  // namespace apvt

@@ -121,7 +121,7 @@ constexpr double kMinValidRadius_m = 6.0e6;  // below: the position is not yet n
 
 struct Geometry {
   bool have_position;
-  Geodetic geo;
+  EnuFrame frame;  // once per linearisation: every satellite's azimuth and elevation use it
 };
 
 // One linearisation at x: residuals, line-of-sight vectors and variances of every candidate
@@ -134,7 +134,7 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
   std::vector<Row> rows;
   rows.reserve(cands.size());
   Geometry g{x.norm() > kMinValidRadius_m, {}};
-  if (g.have_position) g.geo = geodetic_from_ecef(x);
+  if (g.have_position) g.frame = enu_frame(x);
   for (size_t k = 0; k < cands.size(); ++k) {
     if (excluded[k]) continue;
     const Candidate &c = cands[k];
@@ -147,7 +147,7 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
     double az = 0, el = M_PI / 2;
     double iono = 0, tropo = 0;
     if (g.have_position) {
-      azimuth_elevation(g.geo, los, az, el);
+      azimuth_elevation(g.frame, los, az, el);
       u.azimuth_rad = az;
       u.elevation_rad = el;
       if (el < cfg.elevation_mask_rad) {
@@ -157,18 +157,18 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
       if (cfg.iono == IonoModel::Klobuchar) {
         if (c.sys_slot == 1 && nav.bds_iono.valid) {
           const GpsTime bdt = epoch.time + kBdtMinusGpst_s;
-          iono = klobuchar_bds_m(nav.bds_iono, g.geo, az, el, bdt.tow_s) *
+          iono = klobuchar_bds_m(nav.bds_iono, g.frame.geo, az, el, bdt.tow_s) *
                  std::pow(kFreqBdsB1I_hz / c.freq_hz, 2);
         } else {
-          iono = klobuchar_gps_m(nav.gps_iono, g.geo, az, el, epoch.time.tow_s) *
+          iono = klobuchar_gps_m(nav.gps_iono, g.frame.geo, az, el, epoch.time.tow_s) *
                  std::pow(kFreqGpsL1_hz / c.freq_hz, 2);
         }
       }
       if (cfg.tropo == TropoModel::Saastamoinen) {
         tropo =
-            met ? saastamoinen_m(g.geo, el, met->pressure_pa, met->temperature_k,
+            met ? saastamoinen_m(g.frame.geo, el, met->pressure_pa, met->temperature_k,
                                  std::isfinite(met->humidity_pct) ? met->humidity_pct / 100.0 : 0.7)
-                : saastamoinen_m(g.geo, el);
+                : saastamoinen_m(g.frame.geo, el);
       }
     }
     u.iono_m = iono;
@@ -229,9 +229,9 @@ void height_and_gradient(const Eigen::Vector3d &x, HeightForm form, double &h,
                          Eigen::Vector3d &grad) {
   if (form == HeightForm::Geodetic) {
     // The gradient of geodetic height is the ellipsoid normal: the local up vector.
-    const Geodetic g = geodetic_from_ecef(x);
-    h = g.height_m;
-    grad = enu_rotation(g).row(2).transpose();
+    const EnuFrame f = enu_frame(x);
+    h = f.geo.height_m;
+    grad = f.rotation.row(2).transpose();
     return;
   }
   h = paper_ellipsoid_height_m(x);
@@ -358,7 +358,7 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
 }
 
 Dops compute_dops(const Fit &f, const std::vector<Candidate> &cands) {
-  const Eigen::Matrix3d R = enu_rotation(geodetic_from_ecef(f.x));
+  const Eigen::Matrix3d R = enu_frame(f.x).rotation;
   std::vector<Eigen::Vector3d> los;
   std::vector<int> slot;
   for (const Row &r : f.rows) {
@@ -737,8 +737,7 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
   // Protection levels from the position covariance (which carries the aiding variances):
   // vertical two-sided normal tail; horizontal from the error ellipse's major axis with the
   // Rayleigh tail exp(-k^2/2), conservative for any ellipse.
-  const Geodetic g = geodetic_from_ecef(fit.x);
-  const Eigen::Matrix3d R = enu_rotation(g);
+  const Eigen::Matrix3d R = enu_frame(fit.x).rotation;
   const Eigen::Matrix3d Q = R * sol.covariance_m2 * R.transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(Q.topLeftCorner<2, 2>());
   const double sigma_major = std::sqrt(std::max(0.0, es.eigenvalues()(1)));

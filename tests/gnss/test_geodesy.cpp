@@ -1,0 +1,98 @@
+// The ENU frame: the rotation the solver takes once per position (GeographicLib's Reverse
+// with its rotation matrix) against the formula it replaced (Forward at the geodetic point),
+// and no heap allocation on the per-satellite path.
+#include <GeographicLib/Geocentric.hpp>
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "cmocka_wrap.hpp"
+#include "gnss/constants.hpp"
+#include "gnss/geodesy.hpp"
+
+using namespace apvt;
+
+// Every allocation of this program is counted: the test reads the count around the calls.
+static std::atomic<long> g_allocations{0};
+
+void *operator new(std::size_t n) {
+  ++g_allocations;
+  if (void *p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void *p) noexcept { std::free(p); }
+void operator delete(void *p, std::size_t) noexcept { std::free(p); }
+
+// The rotation as enu_rotation computed it before: Forward at the geodetic point, its
+// ENU -> ECEF matrix (row-major, columns east, north, up) transposed.
+static Eigen::Matrix3d old_rotation(const Geodetic &g) {
+  std::vector<double> m(9);
+  double x, y, z;
+  GeographicLib::Geocentric::WGS84().Forward(g.lat_rad / kDegToRad, g.lon_rad / kDegToRad,
+                                             g.height_m, x, y, z, m);
+  Eigen::Matrix3d enu_to_ecef;
+  enu_to_ecef << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
+  return enu_to_ecef.transpose();
+}
+
+static const Eigen::Vector3d kPoints[] = {
+    {1112189.9031, -4842955.0319, 3985352.2376},  // USNO
+    {6378137.0, 0.0, 0.0},                        // equator, Greenwich
+    {-2148744.0, 4426641.0, 4044655.0},           // mid latitude, east
+    {0.0, 1000.0, 6356752.3},                     // near the north pole
+    {-4.0e6, -3.0e6, -3.5e6},                     // southern hemisphere
+    {1.5e7, 2.0e7, 1.0e7},                        // a satellite's altitude
+};
+
+static void test_frame_equals_old_formula(void **) {
+  for (const Eigen::Vector3d &p : kPoints) {
+    const EnuFrame f = enu_frame(p);
+    const Geodetic g = geodetic_from_ecef(p);
+    assert_near(f.geo.lat_rad, g.lat_rad, 0);
+    assert_near(f.geo.lon_rad, g.lon_rad, 0);
+    assert_near(f.geo.height_m, g.height_m, 0);
+    const Eigen::Matrix3d old = old_rotation(g);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        assert_near(f.rotation(r, c), old(r, c), 1e-12);
+        assert_near(enu_rotation(g)(r, c), old(r, c), 1e-12);
+      }
+    // Azimuth and elevation from the frame equal those from the geodetic point.
+    const Eigen::Vector3d los(0.3, -0.5, 0.8);
+    double az0, el0, az1, el1;
+    azimuth_elevation(g, los, az0, el0);
+    azimuth_elevation(f, los, az1, el1);
+    assert_near(az1, az0, 1e-12);
+    assert_near(el1, el0, 1e-12);
+  }
+}
+
+static void test_no_allocation_per_call(void **) {
+  const Eigen::Vector3d p = kPoints[0];
+  const Geodetic g = geodetic_from_ecef(p);
+  double az, el;
+  // First calls may set up per-thread buffers; after that, none may allocate.
+  enu_frame(p);
+  enu_rotation(g);
+  azimuth_elevation(g, Eigen::Vector3d(0, 0, 1), az, el);
+  const long before = g_allocations.load();
+  double sum = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const EnuFrame f = enu_frame(p + Eigen::Vector3d(i, 0, 0));
+    azimuth_elevation(f, Eigen::Vector3d(0.1 * i, 1, 1), az, el);
+    sum += el + enu_rotation(f.geo)(2, 2);
+    azimuth_elevation(g, Eigen::Vector3d(1, 0.1 * i, 1), az, el);
+    sum += el;
+  }
+  assert_true(std::isfinite(sum));
+  assert_int_equal(g_allocations.load() - before, 0);
+}
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_frame_equals_old_formula),
+      cmocka_unit_test(test_no_allocation_per_call),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
