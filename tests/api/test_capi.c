@@ -133,6 +133,49 @@ static void input_validation(void **state) {
   assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);
   e.transmit_s = NAN;
   assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_OK);
+  {
+    /* Every number of the record: NaN or infinity is refused, except where NaN has a meaning
+     * (transmission time and URA unknown, fit interval default), and there infinity is. */
+    static const size_t fields[] = {
+        offsetof(apvt_ephemeris, toe_s),        offsetof(apvt_ephemeris, toc_s),
+        offsetof(apvt_ephemeris, af0_s),        offsetof(apvt_ephemeris, af1_sps),
+        offsetof(apvt_ephemeris, af2_sps2),     offsetof(apvt_ephemeris, crs_m),
+        offsetof(apvt_ephemeris, crc_m),        offsetof(apvt_ephemeris, cus_rad),
+        offsetof(apvt_ephemeris, cuc_rad),      offsetof(apvt_ephemeris, cis_rad),
+        offsetof(apvt_ephemeris, cic_rad),      offsetof(apvt_ephemeris, delta_n_radps),
+        offsetof(apvt_ephemeris, m0_rad),       offsetof(apvt_ephemeris, e),
+        offsetof(apvt_ephemeris, sqrt_a_sqrtm), offsetof(apvt_ephemeris, omega0_rad),
+        offsetof(apvt_ephemeris, i0_rad),       offsetof(apvt_ephemeris, omega_rad),
+        offsetof(apvt_ephemeris, omega_dot_radps), offsetof(apvt_ephemeris, idot_radps),
+        offsetof(apvt_ephemeris, tgd1_s),       offsetof(apvt_ephemeris, tgd2_s)};
+    static const size_t nan_ok[] = {offsetof(apvt_ephemeris, transmit_s),
+                                    offsetof(apvt_ephemeris, ura_m),
+                                    offsetof(apvt_ephemeris, fit_interval_h)};
+    size_t i;
+    for (i = 0; i < sizeof fields / sizeof fields[0]; ++i) {
+      e = good_ephemeris();
+      *(double *)((char *)&e + fields[i]) = NAN;
+      assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);
+      *(double *)((char *)&e + fields[i]) = -INFINITY;
+      assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);
+    }
+    for (i = 0; i < sizeof nan_ok / sizeof nan_ok[0]; ++i) {
+      e = good_ephemeris();
+      *(double *)((char *)&e + nan_ok[i]) = NAN;
+      assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_OK);
+      *(double *)((char *)&e + nan_ok[i]) = INFINITY;
+      assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);
+    }
+    e = good_ephemeris();
+    e.fit_interval_h = -4.0;
+    assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);
+    e = good_ephemeris();
+    e.week = e.toc_week = -1;
+    assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);
+    e = good_ephemeris();
+    e.toc_week = e.week + 3; /* clock and orbit of one upload, three weeks apart */
+    assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);
+  }
   e = good_ephemeris();
   e.system = APVT_SYS_GAL; /* not solved yet: refused, not misread */
   assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);

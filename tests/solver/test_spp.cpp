@@ -92,10 +92,64 @@ static void test_engine_order_and_seed(void **) {
   assert_true(s.iterations < cold_iterations);
 }
 
+// The epoch's ephemerides with one satellite's record changed: finite fields (the store takes
+// them) whose orbit nonetheless evaluates to NaN or infinity.
+static NavContext nav_with(const Scenario &sc, size_t index, void (*poison)(Ephemeris &)) {
+  NavContext nav;
+  for (size_t i = 0; i < sc.epoch.sats.size(); ++i) {
+    Ephemeris e = *sc.nav.ephemerides.select(sc.epoch.sats[i].sat, sc.epoch.time);
+    if (i == index) poison(e);
+    assert_null(nav.ephemerides.add(e));
+  }
+  return nav;
+}
+
+static void test_non_finite_satellite_is_dropped(void **) {
+  // One satellite whose model is not finite is rejected with its reason; it must not poison
+  // the solve of the others (it once made every epoch that tracked it TOO_FEW_SATS).
+  const Scenario sc = make(false);
+  // Mean motion 1e306 rad/s, 7000 s from toe: the mean anomaly overflows, the state is NaN.
+  NavContext nav = nav_with(sc, 0, [](Ephemeris &e) {
+    e.delta_n_radps = 1e306;
+    e.toe = e.toc = e.toe - 7000.0;
+    e.toe_sow_s -= 7000.0;
+  });
+  Solution s = solve_spp(sc.epoch, nav, sc.cfg, Eigen::Vector3d::Zero());
+  assert_int_equal(static_cast<int>(s.mode), static_cast<int>(SolutionMode::Full));
+  assert_string_equal(s.sats[0].reject, "ephemeris not evaluable");
+  assert_false(s.sats[0].used);
+  assert_near((s.position_m - kTruth).norm(), 0.0, 1e-3);
+  assert_int_equal(s.n_sats, static_cast<int>(sc.epoch.sats.size()) - 1);
+  // An orbit of 1e200 m: a finite state whose range overflows, so its line of sight and its
+  // elevation are NaN (a NaN elevation passes a mask test written el < mask).
+  nav = nav_with(sc, 1, [](Ephemeris &e) { e.sqrt_a_sqrtm = 1e100; });
+  for (const Eigen::Vector3d &seed : {Eigen::Vector3d(Eigen::Vector3d::Zero()), kTruth}) {
+    s = solve_spp(sc.epoch, nav, sc.cfg, seed);
+    assert_int_equal(static_cast<int>(s.mode), static_cast<int>(SolutionMode::Full));
+    assert_string_equal(s.sats[1].reject, "satellite geometry not finite");
+    assert_false(s.sats[1].used);
+    assert_near((s.position_m - kTruth).norm(), 0.0, 1e-3);
+    assert_true(s.covariance_m2.allFinite());
+  }
+  // Through the engine, epoch after epoch.
+  EngineConfig c;
+  c.spp.iono = IonoModel::None;
+  c.spp.tropo = TropoModel::None;
+  Engine eng(c);
+  eng.nav() = nav;
+  ObsEpoch ep = sc.epoch;
+  for (int k = 0; k < 3; ++k) {
+    ep.time = kT + 1e-6 * k;  // the ranges are kT's: a microsecond changes them by < 1 mm
+    assert_true(eng.solve(ep, s) == SolveStatus::Ok);
+    assert_near((s.position_m - kTruth).norm(), 0.0, 1e-2);
+  }
+}
+
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_recovers_truth),         cmocka_unit_test(test_excludes_single_fault),
       cmocka_unit_test(test_too_few_and_bad_values), cmocka_unit_test(test_two_systems_isb),
-      cmocka_unit_test(test_engine_order_and_seed)};
+      cmocka_unit_test(test_engine_order_and_seed),
+      cmocka_unit_test(test_non_finite_satellite_is_dropped)};
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

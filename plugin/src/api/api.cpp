@@ -144,7 +144,9 @@ apvt_status apvt_add_ephemeris(apvt_engine *e, const apvt_ephemeris *in) {
   eph.iodc = in->iodc;
   eph.health = in->health;
   eph.ura_m = in->ura_m;
-  eph.fit_interval_h = in->fit_interval_h > 0 ? in->fit_interval_h : 4.0;
+  // 0 and NaN: the default; a negative or infinite one is refused with the record.
+  eph.fit_interval_h =
+      in->fit_interval_h == 0 || std::isnan(in->fit_interval_h) ? 4.0 : in->fit_interval_h;
   return e->engine.nav().ephemerides.add(eph) ? APVT_ERR_ARGUMENT : APVT_OK;
 }
 

@@ -170,7 +170,9 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out) {
       eph.af1_sps + 2.0 * eph.af2_sps2 * dt + k.f * eph.e * eph.sqrt_a_sqrtm * cos_e * e_dot;
   const double sigma = ura_sigma_m(eph.ura_m);
   out.variance_m2 = sigma * sigma;
-  return true;
+  // Finite fields can still overflow (a mean motion of 1e300 rad/s): such a state is no state.
+  return out.position_m.allFinite() && out.velocity_mps.allFinite() &&
+         std::isfinite(out.clock_s) && std::isfinite(out.clock_drift_sps);
 }
 
 // Includes the relativistic term, so it equals sat_state().clock_s exactly: a caller that
@@ -312,6 +314,13 @@ const char *ephemeris_problem(const Ephemeris &e) {
   for (const auto &f : fields)
     if (!std::isfinite(f.v)) return f.problem;
   if (std::isinf(e.ttr.tow_s)) return "transmission time is infinite (NaN means unknown)";
+  if (std::isinf(e.ura_m)) return "URA is infinite (NaN means unknown)";
+  // An infinite fit interval would make the record valid forever (NaN and 0: the default).
+  if (std::isinf(e.fit_interval_h) || e.fit_interval_h < 0)
+    return "fit interval is infinite or negative (0 or NaN means the default)";
+  if (e.week < 0 || e.toe.week < 0 || e.toc.week < 0) return "week number is negative";
+  // Clock and orbit are one upload: a toc a week or more from toe is a wrong week number.
+  if (!(std::fabs(e.toc - e.toe) < kSecondsPerWeek)) return "toc is a week or more from toe";
   if (!(e.sqrt_a_sqrtm > 0)) return "sqrt(A) must be positive";
   if (!(e.e >= 0 && e.e < 1)) return "eccentricity outside [0, 1)";
   return nullptr;

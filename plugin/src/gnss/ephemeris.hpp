@@ -38,9 +38,11 @@ double group_delay_s(const Ephemeris &eph, const char *code);
 
 /// What makes a record unusable, or nullptr when it is fine: the one rule every way in (RINEX,
 /// the C API, the bus) goes through. Every orbit and clock field must be finite, the orbit
-/// an ellipse (sqrt(A) > 0, 0 <= e < 1), the reference times finite; a transmission time
-/// may be unknown (NaN) but not infinite. An unknown accuracy (NaN URA) makes the satellite
-/// unusable through the solver's URA gate, an unknown fit interval (NaN, 0) is the 4 h default.
+/// an ellipse (sqrt(A) > 0, 0 <= e < 1), the reference times finite, the weeks not negative,
+/// toc within a week of toe; a transmission time may be unknown (NaN) but not infinite. An
+/// unknown accuracy (NaN URA) makes the satellite unusable through the solver's URA gate, an
+/// unknown fit interval (NaN, 0) is the 4 h default; neither may be infinite, nor the fit
+/// interval negative.
 const char *ephemeris_problem(const Ephemeris &eph);
 
 /// The URA of a broadcast URA index [m]: the upper bound of its bin (IS-GPS-200 20.3.3.3.1.3;

@@ -144,13 +144,18 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
     Eigen::Vector3d s = rotate_earth(c.sat_pos_m, range / kSpeedOfLight_mps);
     range = (s - x).norm();
     const Eigen::Vector3d los = (s - x) / range;
+    // A finite state can still give a range that overflows: no geometry, no row.
+    if (!std::isfinite(range) || !los.allFinite()) {
+      u.reject = "satellite geometry not finite";
+      continue;
+    }
     double az = 0, el = M_PI / 2;
     double iono = 0, tropo = 0;
     if (g.have_position) {
       azimuth_elevation(g.frame, los, az, el);
       u.azimuth_rad = az;
       u.elevation_rad = el;
-      if (el < cfg.elevation_mask_rad) {
+      if (!(el >= cfg.elevation_mask_rad)) {  // written so that a NaN elevation is masked too
         u.reject = "below elevation mask";
         continue;
       }
@@ -183,6 +188,12 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
     const double var = noise + cfg.sigma_bias_m * cfg.sigma_bias_m + c.sat_var_m2 +
                        std::pow(cfg.iono_error_ratio * iono, 2) +
                        std::pow(cfg.tropo_error_zenith_m / (sin_el + 0.1), 2);
+    // One row that is not finite would poison the whole solve: it is this satellite's
+    // problem (an overflowing model, a zero elevation), so only this satellite is dropped.
+    if (!std::isfinite(v) || !std::isfinite(var) || !(var > 0) || !(noise > 0)) {
+      u.reject = "range model not finite";
+      continue;
+    }
     rows.push_back({k, los, v, var, noise});
   }
   return rows;
