@@ -58,6 +58,7 @@ endforeach()
 # library. Its fixture (real USNO epochs as C API structs, and apvt-solve's CSV of the same
 # day) is written at test time.
 apvt_add_cmocka_test(${CMAKE_CURRENT_SOURCE_DIR}/api/test_config.cpp LIBS apvt_api)
+apvt_add_cmocka_test(${CMAKE_CURRENT_SOURCE_DIR}/api/test_api_errors.cpp LIBS apvt_api)
 set(APVT_CAPI_DIR ${CMAKE_BINARY_DIR}/tests/capi)
 file(MAKE_DIRECTORY ${APVT_CAPI_DIR})
 add_executable(make_capi_fixture api/make_capi_fixture.cpp)

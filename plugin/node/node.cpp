@@ -192,8 +192,10 @@ void Node::on_baro(const void *data, size_t size, int64_t now_us) {
   if (st != APVT_OK) {
     reject(baro_,
            "sample " + gps_time_text(m.gps_week, m.gps_tow_s) +
-               " refused by the engine's conditioner (pressure or temperature out of "
-               "range, spike, duplicate or out of order)",
+               (st == APVT_ERR_REJECTED
+                    ? " refused by the engine's conditioner (pressure or temperature out of "
+                      "range, spike, duplicate or out of order)"
+                    : std::string(": ") + apvt_status_str(st)),
            now_us);
     return;
   }
@@ -258,7 +260,13 @@ void Node::release(int64_t now_us, bool all) {
 void Node::solve(Held &h, int64_t now_us) {
   apvt_solution sol;
   const apvt_status st = apvt_solve(engine_, &h.epoch, &sol);
-  if (st == APVT_ERR_OUT_OF_ORDER || st == APVT_ERR_ARGUMENT) {
+  // The solution is filled on success and on the solver's own failures (published, mode
+  // NONE, flags saying why); any other status (a bad epoch, no memory, an internal error)
+  // leaves it unwritten.
+  const bool filled = st == APVT_OK || st == APVT_ERR_TOO_FEW_SATS ||
+                      st == APVT_ERR_NOT_CONVERGED || st == APVT_ERR_GEOMETRY ||
+                      st == APVT_ERR_RESIDUALS;
+  if (!filled) {
     reject(obs_,
            "epoch " + gps_time_text(h.epoch.week, h.epoch.tow_s) +
                (st == APVT_ERR_OUT_OF_ORDER

@@ -5,7 +5,8 @@
  * ctypes, Rust via bindgen) can link it. One opaque engine handle; plain structs whose fields
  * carry their unit in the name (_m, _s, _pa, _k) or comment; every call returns an
  * apvt_status with a message from apvt_status_str(). SI units throughout; GPS time (week,
- * seconds of week) for every epoch, BeiDou values converted at the edges.
+ * seconds of week) for every epoch, BeiDou values converted at the edges. No call lets a C++
+ * exception out: an allocation failure is APVT_ERR_NO_MEMORY, anything else APVT_ERR_INTERNAL.
  *
  * The engine knows nothing about LCM or files: receivers push ephemerides, ionosphere
  * parameters and observation epochs, and get one apvt_solution per epoch back.
@@ -24,7 +25,8 @@ extern "C" {
 
 typedef enum {
   APVT_OK = 0,
-  APVT_ERR_ARGUMENT,        /* null pointer, out-of-range or NaN field */
+  APVT_ERR_ARGUMENT,        /* a bad call: null pointer, unknown system, time tag outside its
+                               week, malformed record (NaN or out-of-range field) */
   APVT_ERR_CONFIG,          /* unknown configuration key or bad value */
   APVT_ERR_FILE,            /* file cannot be opened or read */
   APVT_ERR_TOO_FEW_SATS,    /* fewer usable satellites than unknowns */
@@ -32,7 +34,12 @@ typedef enum {
   APVT_ERR_GEOMETRY,        /* GDOP above PVT.max_gdop: geometry too weak */
   APVT_ERR_RESIDUALS,       /* residual test failed and no single exclusion fixed it */
   APVT_ERR_OUT_OF_ORDER,    /* epoch older than or equal to the previous one */
-  APVT_ERR_NO_MEMORY,
+  APVT_ERR_NO_MEMORY,       /* an allocation failed: the call's work is lost, the handle stays
+                               valid */
+  APVT_ERR_REJECTED,        /* well-formed data the engine declined (a barometer spike, stale,
+                               out-of-range or out-of-order sample): normal life, not misuse */
+  APVT_ERR_INTERNAL,        /* an unexpected error inside the engine (a bug): the handle may
+                               be in any state; destroy and recreate it */
   APVT_STATUS_COUNT
 } apvt_status;
 
@@ -215,8 +222,9 @@ apvt_status apvt_set_klobuchar(apvt_engine *engine, apvt_system system, const do
 
 /* One barometer sample (time in GPS week / seconds of week, pressure [Pa], temperature [K];
  * NaN temperature: 288.15 K is assumed by the altimeter's conditioner). Samples must be in
- * time order; rejected ones (NaN, out of range, spikes, out of order) return
- * APVT_ERR_ARGUMENT and leave the accepted ones untouched. */
+ * time order; the conditioner's rejections (NaN or out-of-range values, spikes, stale or
+ * out-of-order samples) return APVT_ERR_REJECTED and leave the accepted ones untouched.
+ * APVT_ERR_ARGUMENT is a bad call: NULL engine, a time tag outside its week. */
 apvt_status apvt_add_baro_sample(apvt_engine *engine, int32_t week, double tow_s,
                                  double pressure_pa, double temperature_k);
 

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <string>
 
+#include "api/guard.hpp"
+
 namespace {
 
 bool parse_double(const char *s, double &out) {
@@ -237,9 +239,11 @@ apvt_config api_config_from(const EngineConfig &e) {
 extern "C" {
 
 apvt_status apvt_config_default(apvt_config *c) {
-  if (!c) return APVT_ERR_ARGUMENT;
-  *c = apvt::api_config_from(apvt::EngineConfig());
-  return APVT_OK;
+  return apvt::guarded("apvt_config_default", [&]() -> apvt_status {
+    if (!c) return APVT_ERR_ARGUMENT;
+    *c = apvt::api_config_from(apvt::EngineConfig());
+    return APVT_OK;
+  });
 }
 
 // Text to the public struct's field; the whole result is then checked by the engine's one
@@ -350,47 +354,51 @@ static apvt_status set_field(apvt_config *c, const std::string &k, const char *v
 }
 
 apvt_status apvt_config_set(apvt_config *c, const char *key, const char *value) {
-  if (!c || !key || !value) return APVT_ERR_ARGUMENT;
-  apvt_config next = *c;
-  const apvt_status st = set_field(&next, key, value);
-  if (st != APVT_OK) return st;
-  apvt::EngineConfig checked;
-  std::string why;
-  if (!apvt::engine_config_from(next, checked, why)) return APVT_ERR_CONFIG;
-  *c = next;
-  return APVT_OK;
+  return apvt::guarded("apvt_config_set", [&]() -> apvt_status {
+    if (!c || !key || !value) return APVT_ERR_ARGUMENT;
+    apvt_config next = *c;
+    const apvt_status st = set_field(&next, key, value);
+    if (st != APVT_OK) return st;
+    apvt::EngineConfig checked;
+    std::string why;
+    if (!apvt::engine_config_from(next, checked, why)) return APVT_ERR_CONFIG;
+    *c = next;
+    return APVT_OK;
+  });
 }
 
 apvt_status apvt_config_load(apvt_config *c, const char *path, char *err, size_t err_len) {
-  if (!c || !path) return APVT_ERR_ARGUMENT;
-  auto fail = [&](apvt_status s, long line, const std::string &msg) {
-    if (err && err_len) std::snprintf(err, err_len, "%s:%ld: %s", path, line, msg.c_str());
-    return s;
-  };
-  std::ifstream in(path);
-  if (!in) return fail(APVT_ERR_FILE, 0, "cannot open configuration file");
-  std::string line;
-  long n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    std::string t = trim(line);
-    if (t.empty() || t[0] == '#' || t[0] == ';' || t[0] == '[') continue;
-    const size_t eq = t.find('=');
-    if (eq == std::string::npos) return fail(APVT_ERR_CONFIG, n, "expected key=value");
-    const std::string key = trim(t.substr(0, eq));
-    std::string value = trim(t.substr(eq + 1));
-    const size_t hash = value.find_first_of("#;");
-    if (hash != std::string::npos) value = trim(value.substr(0, hash));
-    apvt_config next = *c;
-    apvt_status s = set_field(&next, key, value.c_str());
-    if (s != APVT_OK) return fail(s, n, "bad key or value '" + key + "=" + value + "'");
-    apvt::EngineConfig checked;
-    std::string why;
-    if (!apvt::engine_config_from(next, checked, why))
-      return fail(APVT_ERR_CONFIG, n, "bad value '" + key + "=" + value + "': " + why);
-    *c = next;
-  }
-  return APVT_OK;
+  return apvt::guarded("apvt_config_load", [&]() -> apvt_status {
+    if (!c || !path) return APVT_ERR_ARGUMENT;
+    auto fail = [&](apvt_status s, long line, const std::string &msg) {
+      if (err && err_len) std::snprintf(err, err_len, "%s:%ld: %s", path, line, msg.c_str());
+      return s;
+    };
+    std::ifstream in(path);
+    if (!in) return fail(APVT_ERR_FILE, 0, "cannot open configuration file");
+    std::string line;
+    long n = 0;
+    while (std::getline(in, line)) {
+      ++n;
+      std::string t = trim(line);
+      if (t.empty() || t[0] == '#' || t[0] == ';' || t[0] == '[') continue;
+      const size_t eq = t.find('=');
+      if (eq == std::string::npos) return fail(APVT_ERR_CONFIG, n, "expected key=value");
+      const std::string key = trim(t.substr(0, eq));
+      std::string value = trim(t.substr(eq + 1));
+      const size_t hash = value.find_first_of("#;");
+      if (hash != std::string::npos) value = trim(value.substr(0, hash));
+      apvt_config next = *c;
+      apvt_status s = set_field(&next, key, value.c_str());
+      if (s != APVT_OK) return fail(s, n, "bad key or value '" + key + "=" + value + "'");
+      apvt::EngineConfig checked;
+      std::string why;
+      if (!apvt::engine_config_from(next, checked, why))
+        return fail(APVT_ERR_CONFIG, n, "bad value '" + key + "=" + value + "': " + why);
+      *c = next;
+    }
+    return APVT_OK;
+  });
 }
 
 }  // extern "C"
