@@ -84,7 +84,7 @@ const char *apvt_mode_str(apvt_mode mode);
 /* Engine configuration. Fill with apvt_config_default(), then change fields directly or by
  * INI key with apvt_config_set() / apvt_config_load() (keys documented in README.md). */
 typedef struct {
-  double elevation_mask_deg;   /* PVT.elevation_mask [deg], default 10 */
+  double elevation_mask_deg;   /* PVT.elevation_mask [deg], 0-90, default 10 */
   int use_gps;                 /* PVT.systems contains G */
   int use_bds;                 /* PVT.systems contains C */
   char gps_signals[64];        /* PVT.signal_G: code priority, comma separated */
@@ -139,6 +139,11 @@ apvt_status apvt_config_set(apvt_config *cfg, const char *key, const char *value
 /* Loads an INI file of "Role.key=value" lines ('#' and ';' comments, [sections] ignored).
  * On error, err receives "file:line: problem" (may be NULL). */
 apvt_status apvt_config_load(apvt_config *cfg, const char *path, char *err, size_t err_len);
+/* The check apvt_create applies (and apvt_config_set / _load after each key): every field,
+ * text fields NUL-terminated within their arrays, switches 0 or 1, names and modes known,
+ * numbers finite and in range. APVT_ERR_CONFIG with err receiving which field and why
+ * ("PVT.elevation_mask: -5 is outside 0..90"; err may be NULL). */
+apvt_status apvt_config_check(const apvt_config *cfg, char *err, size_t err_len);
 
 /* Broadcast ephemeris as transmitted (GPS LNAV, BDS D1/D2). Times in the system's own time
  * scale and week numbering (GPS or BDT) exactly as broadcast; the engine converts. */
@@ -211,7 +216,8 @@ typedef struct {
 
 typedef struct apvt_engine apvt_engine;
 
-/* cfg may be NULL for defaults. */
+/* cfg may be NULL for defaults. A configuration apvt_config_check() refuses is
+ * APVT_ERR_CONFIG (no engine); that call says which field and why. */
 apvt_status apvt_create(const apvt_config *cfg, apvt_engine **out);
 void apvt_destroy(apvt_engine *engine);
 

@@ -85,6 +85,26 @@ bool engine_config_from(const apvt_config &c, EngineConfig &e, std::string &why)
     why = std::string(key) + ": text field without its terminating NUL";
     return false;
   };
+  // The int switches are 0 or 1: any other value is an uninitialised or misread field, and
+  // guessing what it meant would hide the caller's bug.
+  const struct {
+    const char *key;
+    int value;
+  } switches[] = {{"PVT.systems (use_gps)", c.use_gps},
+                  {"PVT.systems (use_bds)", c.use_bds},
+                  {"PVT.iono_model (iono_klobuchar)", c.iono_klobuchar},
+                  {"PVT.tropo_model (tropo_saastamoinen)", c.tropo_saastamoinen},
+                  {"PVT.raim_fde", c.raim_fde},
+                  {"PVT.aiding", c.aiding},
+                  {"PVT.height_constraint (height_paper_ellipsoid)", c.height_paper_ellipsoid},
+                  {"PVT.range_bias_carry", c.range_bias_carry},
+                  {"PVT.clock_aiding", c.clock_aiding},
+                  {"PVT.baro_aiding", c.baro_aiding}};
+  for (const auto &sw : switches)
+    if (sw.value != 0 && sw.value != 1) {
+      why = std::string(sw.key) + ": " + std::to_string(sw.value) + " is not 0 or 1";
+      return false;
+    }
   s.elevation_mask_rad = c.elevation_mask_deg * kDegToRad;
   s.use_gps = c.use_gps != 0;
   s.use_bds = c.use_bds != 0;
@@ -351,6 +371,18 @@ static apvt_status set_field(apvt_config *c, const std::string &k, const char *v
     return APVT_OK;
   }
   return APVT_ERR_CONFIG;
+}
+
+apvt_status apvt_config_check(const apvt_config *c, char *err, size_t err_len) {
+  return apvt::guarded("apvt_config_check", [&]() -> apvt_status {
+    if (err && err_len) err[0] = '\0';
+    if (!c) return APVT_ERR_ARGUMENT;
+    apvt::EngineConfig checked;
+    std::string why;
+    if (apvt::engine_config_from(*c, checked, why)) return APVT_OK;
+    if (err && err_len) std::snprintf(err, err_len, "%s", why.c_str());
+    return APVT_ERR_CONFIG;
+  });
 }
 
 apvt_status apvt_config_set(apvt_config *c, const char *key, const char *value) {

@@ -48,8 +48,9 @@ struct RangeCheck {
 
 std::string EngineConfig::validate() const {
   RangeCheck in;
-  in("PVT.elevation_mask", spp.elevation_mask_rad, -90.0 * kDegToRad, 90.0 * kDegToRad,
-     kRadToDeg);
+  // A negative mask takes satellites below the horizon, where the code noise model
+  // a^2 + b^2/sin(el) turns negative: no such measurement can be weighted.
+  in("PVT.elevation_mask", spp.elevation_mask_rad, 0.0, 90.0 * kDegToRad, kRadToDeg);
   in("PVT.max_pdop", spp.max_pdop, 0.0, 1e6);
   in("PVT.max_vdop", spp.max_vdop, 0.0, 1e6);
   in("PVT.max_gdop", spp.max_gdop, 0.0, 1e6);
