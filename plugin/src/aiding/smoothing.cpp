@@ -78,6 +78,19 @@ void CarrierSmoother::reset() {
   slipped_.clear();
 }
 
+void CarrierSmoother::forget_unseen(const GpsTime &t) {
+  for (auto it = state_.begin(); it != state_.end();)
+    it = t - it->second.t > kForget_s ? state_.erase(it) : std::next(it);
+  for (auto it = iono_.begin(); it != iono_.end();)
+    it = t - it->second.t > kForget_s ? iono_.erase(it) : std::next(it);
+  // A pending slip matters only to a filter that still exists.
+  for (auto it = slipped_.begin(); it != slipped_.end();) {
+    const bool has_filter = std::any_of(state_.begin(), state_.end(),
+                                        [&](const auto &kv) { return kv.first.first == *it; });
+    it = has_filter ? std::next(it) : slipped_.erase(it);
+  }
+}
+
 void CarrierSmoother::model_changed() {
   iono_.clear();
 }

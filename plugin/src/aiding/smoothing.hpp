@@ -52,6 +52,14 @@ class CarrierSmoother {
   /// Filters restarted on loss of lock, a slip or a gap (not counting new arcs).
   long restarts() const { return restarts_; }
 
+  /// Forgets the satellites unseen since before t - kForget_s: a long-running receiver sees
+  /// every satellite of the sky in turn, and their filters must not pile up. A satellite back
+  /// after that long starts a new arc (not a restart).
+  void forget_unseen(const GpsTime &t);
+  static constexpr double kForget_s = 3600.0;
+  /// Satellite-signal filters and satellite entries held (for tests of the bound).
+  size_t entries() const { return state_.size() + iono_.size() + slipped_.size(); }
+
  private:
   struct State {
     GpsTime t;

@@ -346,7 +346,34 @@ const char *EphemerisStore::add(const Ephemeris &eph) {
   v.insert(pos, eph);
   double &mv = max_validity_s_[eph.sat];
   mv = std::max(mv, validity_s(eph));
+  if (v.size() > kMaxPerSatellite) {
+    // Farthest from now (the last epoch asked; before any, the newest toe): the least likely
+    // to be selected.
+    const GpsTime ref = have_now_ ? now_ : v.back().toe;
+    const auto far = std::max_element(v.begin(), v.end(), [&](const Ephemeris &a,
+                                                               const Ephemeris &b) {
+      return std::fabs(a.toe - ref) < std::fabs(b.toe - ref);
+    });
+    v.erase(far);
+  }
   return nullptr;
+}
+
+void EphemerisStore::forget_before(const GpsTime &t) {
+  now_ = t;
+  have_now_ = true;
+  for (auto it = by_sat_.begin(); it != by_sat_.end();) {
+    std::vector<Ephemeris> &v = it->second;
+    v.erase(std::remove_if(v.begin(), v.end(),
+                           [&](const Ephemeris &e) { return t - e.toe > validity_s(e); }),
+            v.end());
+    if (v.empty()) {
+      max_validity_s_.erase(it->first);
+      it = by_sat_.erase(it);
+    } else {
+      ++it;
+    }
+  }
 }
 
 const Ephemeris *EphemerisStore::select(const SatId &sat, const GpsTime &t) const {

@@ -67,9 +67,21 @@ class EphemerisStore {
   const Ephemeris *select(const SatId &sat, const GpsTime &t) const;
   size_t size() const;
 
+  /// For a store that is asked in time order (the engine's): drops every record no epoch from
+  /// t on can select (t - toe beyond its validity), so a node running for months keeps only
+  /// the records of the hours around now. Offline stores holding a whole file never call it.
+  void forget_before(const GpsTime &t);
+  /// At most this many records per satellite: a decoder sending ever new records with future
+  /// reference times cannot grow the store without bound (in normal life a satellite has 2-4
+  /// records within a validity window). The one farthest from the last forget_before() time
+  /// goes first.
+  static constexpr size_t kMaxPerSatellite = 32;
+
  private:
   std::map<SatId, std::vector<Ephemeris>> by_sat_;  ///< sorted by toe
   std::map<SatId, double> max_validity_s_;          ///< bounds the scan in select()
+  GpsTime now_;                                     ///< of the last forget_before()
+  bool have_now_ = false;
 };
 
 }  // namespace apvt

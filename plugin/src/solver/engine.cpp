@@ -207,11 +207,15 @@ void Engine::calibrate(const Solution &sol, bool stationary) {
   const double sigma_u = std::sqrt(std::max(0.0, (R * sol.covariance_m2 * R.transpose())(2, 2)));
   baro_last_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop, stationary);
   baro_average_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop, stationary);
-  for (const SatUse &u : sol.sats) {
-    if (!u.used || !std::isfinite(u.residual_m)) continue;
-    auto &h = residuals_[u.sat];
-    h.push_back({sol.time, u.residual_m});
+  for (const SatUse &u : sol.sats)
+    if (u.used && std::isfinite(u.residual_m))
+      residuals_[u.sat].push_back({sol.time, u.residual_m});
+  // Every satellite's history, used now or not, keeps only the window: a satellite that set
+  // (or a PRN never seen again) leaves no entry behind.
+  for (auto it = residuals_.begin(); it != residuals_.end();) {
+    auto &h = it->second;
     while (!h.empty() && sol.time - h.front().first > cfg_.clock_window_s) h.pop_front();
+    it = h.empty() ? residuals_.erase(it) : std::next(it);
   }
   ++status_.calibrations;
   status_.baro_drift_mps = altimeter().calibration_epoch().drift_mps;
@@ -223,6 +227,10 @@ SolveStatus Engine::solve(const ObsEpoch &epoch, Solution &sol) {
   if (have_last_ && !(last_time_ < epoch.time)) return SolveStatus::OutOfOrder;
   have_last_ = true;
   last_time_ = epoch.time;
+  // Epochs only go forward: what no later epoch can use is dropped, so that a node running
+  // for months holds the state of the satellites of the last hours only.
+  nav_.ephemerides.forget_before(epoch.time);
+  smoother_.forget_unseen(epoch.time);
   // New broadcast ionosphere parameters: the smoother's model rates are from the old ones.
   const auto same = [](const KlobucharParams &a, const KlobucharParams &b) {
     return a.valid == b.valid && a.alpha == b.alpha && a.beta == b.beta;

@@ -59,6 +59,9 @@ class Engine {
 
   const Eigen::Vector3d &last_position() const { return last_position_m_; }
   const AidingStatus &aiding_status() const { return status_; }
+  /// Per-satellite entries of the engine's own state (residual histories, smoothing filters;
+  /// the filter estimator bounds its own): for tests that it stays bounded.
+  size_t per_satellite_entries() const { return residuals_.size() + smoother_.entries(); }
 
  private:
   AidingInput aiding_at(const GpsTime &t);
