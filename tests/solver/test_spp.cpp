@@ -145,11 +145,59 @@ static void test_non_finite_satellite_is_dropped(void **) {
   }
 }
 
+static void test_engine_seeds_from_trusted_only(void **) {
+  // A fix the engine does not trust (here every FULL fix is PDOP_HIGH) may be the wrong one
+  // of two solutions: it must not become the next epoch's starting point.
+  Scenario sc = make(false);
+  EngineConfig c;
+  c.spp.iono = IonoModel::None;
+  c.spp.tropo = TropoModel::None;
+  c.spp.max_pdop = 0.5;
+  Engine eng(c);
+  eng.nav() = sc.nav;
+  Solution s;
+  assert_true(eng.solve(sc.epoch, s) == SolveStatus::Ok);
+  assert_int_equal(static_cast<int>(s.mode), static_cast<int>(SolutionMode::Full));
+  assert_true(s.flags & kFlagPdopHigh);
+  assert_false(s.trusted);
+  assert_near(eng.last_position().norm(), 0.0, 0);
+  // A trusted one does.
+  c.spp.max_pdop = 6.0;
+  Engine ok(c);
+  ok.nav() = sc.nav;
+  assert_true(ok.solve(sc.epoch, s) == SolveStatus::Ok);
+  assert_true(s.trusted);
+  assert_near((ok.last_position() - s.position_m).norm(), 0.0, 0);
+}
+
+static void test_mirror_prior_radius(void **) {
+  // Where the receiver may be an hour after its last trusted fix (sigma 2 m): bounded by the
+  // dynamics' speed (it was 100 m/s whatever the dynamics: 360 km for a static antenna).
+  EngineConfig c;
+  c.filter.dynamics = Dynamics::Static;
+  assert_near(mirror_prior_radius_m(c, 2.0, 3600.0), 10.0 + 50.0 + 1.0 * 3600.0, 1e-9);
+  c.filter.dynamics = Dynamics::Pedestrian;
+  assert_near(mirror_prior_radius_m(c, 2.0, 3600.0), 60.0 + 10.0 * 3600.0, 1e-9);
+  c.filter.dynamics = Dynamics::Vehicle;
+  assert_near(mirror_prior_radius_m(c, 2.0, 3600.0), 60.0 + 100.0 * 3600.0, 1e-9);
+  // The configured bound caps every model.
+  c.spp.max_speed_mps = 5.0;
+  c.filter.dynamics = Dynamics::Pedestrian;
+  assert_near(mirror_prior_radius_m(c, 2.0, 3600.0), 60.0 + 5.0 * 3600.0, 1e-9);
+  // Past 1000 km the last fix tells nothing: no prior (the mirror is then flagged).
+  c.spp.max_speed_mps = 100.0;
+  c.filter.dynamics = Dynamics::Vehicle;
+  assert_true(std::isfinite(mirror_prior_radius_m(c, 2.0, 9000.0)));
+  assert_true(std::isnan(mirror_prior_radius_m(c, 2.0, 12000.0)));
+}
+
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_recovers_truth),         cmocka_unit_test(test_excludes_single_fault),
       cmocka_unit_test(test_too_few_and_bad_values), cmocka_unit_test(test_two_systems_isb),
       cmocka_unit_test(test_engine_order_and_seed),
-      cmocka_unit_test(test_non_finite_satellite_is_dropped)};
+      cmocka_unit_test(test_non_finite_satellite_is_dropped),
+      cmocka_unit_test(test_engine_seeds_from_trusted_only),
+      cmocka_unit_test(test_mirror_prior_radius)};
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

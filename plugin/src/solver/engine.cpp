@@ -38,7 +38,30 @@ BaroConfig baro_config(const EngineConfig &c, BaroCalibration policy, double win
   return b;
 }
 
+// The speeds the dynamics models allow: a static antenna is at most carried by hand, a
+// pedestrian at most runs (10 m/s is a sprint); a vehicle's is the configured bound
+// (PVT.max_speed_mps, which also caps the other two).
+constexpr double kStaticSpeed_mps = 1.0;
+constexpr double kPedestrianSpeed_mps = 10.0;
+// The mirror of a two-satellite fix lies across the plane through both satellites and the
+// Earth's centre: for satellites well above the horizon, thousands of km away (test_aided).
+// A region of 1000 km radius around the last trusted fix then may hold both, and the last fix
+// no longer tells which is the receiver: beyond it, the prior is dropped. At 100 m/s that is
+// after 2.8 h, well past the clock prediction's own limit (PVT.clock_max_age_s, 1 h).
+constexpr double kMaxPriorRadius_m = 1.0e6;
+
 }  // namespace
+
+double mirror_prior_radius_m(const EngineConfig &cfg, double prior_sigma_m, double elapsed_s) {
+  double speed_mps = cfg.spp.max_speed_mps;
+  if (cfg.filter.dynamics == Dynamics::Static) speed_mps = std::min(speed_mps, kStaticSpeed_mps);
+  if (cfg.filter.dynamics == Dynamics::Pedestrian)
+    speed_mps = std::min(speed_mps, kPedestrianSpeed_mps);
+  // The last trusted fix's uncertainty (5 sigma, and 50 m for what its covariance misses) plus
+  // the distance the receiver can have travelled since.
+  const double r = 5.0 * prior_sigma_m + 50.0 + speed_mps * std::max(0.0, elapsed_s);
+  return r <= kMaxPriorRadius_m ? r : kNaN;
+}
 
 Engine::Engine(const EngineConfig &cfg)
     : cfg_(cfg),
@@ -173,11 +196,9 @@ AidingInput Engine::aiding_at(const GpsTime &t) {
     }
   }
   if (have_prior_) {
-    a.have_prior = true;
+    a.prior_radius_m = mirror_prior_radius_m(cfg_, prior_sigma_m_, t - prior_time_);
+    a.have_prior = std::isfinite(a.prior_radius_m);
     a.prior_m = prior_m_;
-    // Where the receiver can be now: the last trusted fix's uncertainty (5 sigma) plus the
-    // distance it can have travelled since.
-    a.prior_radius_m = 5.0 * prior_sigma_m_ + 50.0 + cfg_.spp.max_speed_mps * (t - prior_time_);
   }
   return a;
 }
@@ -250,7 +271,10 @@ SolveStatus Engine::solve(const ObsEpoch &epoch, Solution &sol) {
   }
   sol = solve_spp(*input, nav_, cfg_.spp, last_position_m_, have_met_ ? &met_ : nullptr,
                   cfg_.aiding ? &aid : nullptr);
-  if (sol.mode != SolutionMode::None) last_position_m_ = sol.position_m;
+  // Only a trusted fix seeds the next epoch: one flagged MIRROR_POSSIBLE (or failing the
+  // residual test, or with a stale aid) may be the wrong one of two solutions, and starting
+  // there would pull the next epoch's iteration towards it.
+  if (sol.trusted) last_position_m_ = sol.position_m;
   // Doppler from the raw epoch (the smoother does not touch it), aided like the position.
   VelocityAid vaid;
   if (cfg_.aiding && cfg_.clock_aiding && aid.clock_available) {

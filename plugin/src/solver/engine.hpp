@@ -1,7 +1,7 @@
 // The stateful per-receiver engine behind the C API handle: holds the navigation context,
 // the clock predictors and the barometric altimeter, enforces time order and seeds each
-// epoch with the last fix. Both the C API and the offline tools go through this class, so
-// there is one way to turn epochs into solutions.
+// epoch with the last trusted fix. Both the C API and the offline tools go through this
+// class, so there is one way to turn epochs into solutions.
 #pragma once
 
 #include <array>
@@ -37,6 +37,11 @@ struct AidingStatus {
 /// How an epoch went. OutOfOrder leaves the engine untouched; the others still fill the
 /// solution (mode None, flags saying why).
 enum class SolveStatus : uint8_t { Ok, OutOfOrder, TooFewSats, NotConverged, Residuals, Geometry };
+
+/// How far from its last trusted fix the receiver may be after elapsed_s [m], for telling a
+/// two-satellite fix from its mirror; NaN when that region is too large to tell them apart
+/// (no prior then: a mirror that converges is flagged, not guessed away). See engine.cpp.
+double mirror_prior_radius_m(const EngineConfig &cfg, double prior_sigma_m, double elapsed_s);
 
 class Engine {
  public:
