@@ -5,7 +5,8 @@
  * ctypes, Rust via bindgen) can link it. One opaque engine handle; plain structs whose fields
  * carry their unit in the name (_m, _s, _pa, _k) or comment; every call returns an
  * apvt_status with a message from apvt_status_str(). SI units throughout; GPS time (week,
- * seconds of week) for every epoch, BeiDou values converted at the edges.
+ * seconds of week) for every epoch, BeiDou values converted at the edges. No call lets a C++
+ * exception out: an allocation failure is APVT_ERR_NO_MEMORY, anything else APVT_ERR_INTERNAL.
  *
  * The engine knows nothing about LCM or files: receivers push ephemerides, ionosphere
  * parameters and observation epochs, and get one apvt_solution per epoch back.
@@ -24,7 +25,8 @@ extern "C" {
 
 typedef enum {
   APVT_OK = 0,
-  APVT_ERR_ARGUMENT,        /* null pointer, out-of-range or NaN field */
+  APVT_ERR_ARGUMENT,        /* a bad call: null pointer, unknown system, time tag outside its
+                               week, malformed record (NaN or out-of-range field) */
   APVT_ERR_CONFIG,          /* unknown configuration key or bad value */
   APVT_ERR_FILE,            /* file cannot be opened or read */
   APVT_ERR_TOO_FEW_SATS,    /* fewer usable satellites than unknowns */
@@ -32,7 +34,12 @@ typedef enum {
   APVT_ERR_GEOMETRY,        /* GDOP above PVT.max_gdop: geometry too weak */
   APVT_ERR_RESIDUALS,       /* residual test failed and no single exclusion fixed it */
   APVT_ERR_OUT_OF_ORDER,    /* epoch older than or equal to the previous one */
-  APVT_ERR_NO_MEMORY,
+  APVT_ERR_NO_MEMORY,       /* an allocation failed: the call's work is lost, the handle stays
+                               valid */
+  APVT_ERR_REJECTED,        /* well-formed data the engine declined (a barometer spike, stale,
+                               out-of-range or out-of-order sample): normal life, not misuse */
+  APVT_ERR_INTERNAL,        /* an unexpected error inside the engine (a bug): the handle may
+                               be in any state; destroy and recreate it */
   APVT_STATUS_COUNT
 } apvt_status;
 
@@ -77,7 +84,7 @@ const char *apvt_mode_str(apvt_mode mode);
 /* Engine configuration. Fill with apvt_config_default(), then change fields directly or by
  * INI key with apvt_config_set() / apvt_config_load() (keys documented in README.md). */
 typedef struct {
-  double elevation_mask_deg;   /* PVT.elevation_mask [deg], default 10 */
+  double elevation_mask_deg;   /* PVT.elevation_mask [deg], 0-90, default 10 */
   int use_gps;                 /* PVT.systems contains G */
   int use_bds;                 /* PVT.systems contains C */
   char gps_signals[64];        /* PVT.signal_G: code priority, comma separated */
@@ -132,6 +139,11 @@ apvt_status apvt_config_set(apvt_config *cfg, const char *key, const char *value
 /* Loads an INI file of "Role.key=value" lines ('#' and ';' comments, [sections] ignored).
  * On error, err receives "file:line: problem" (may be NULL). */
 apvt_status apvt_config_load(apvt_config *cfg, const char *path, char *err, size_t err_len);
+/* The check apvt_create applies (and apvt_config_set / _load after each key): every field,
+ * text fields NUL-terminated within their arrays, switches 0 or 1, names and modes known,
+ * numbers finite and in range. APVT_ERR_CONFIG with err receiving which field and why
+ * ("PVT.elevation_mask: -5 is outside 0..90"; err may be NULL). */
+apvt_status apvt_config_check(const apvt_config *cfg, char *err, size_t err_len);
 
 /* Broadcast ephemeris as transmitted (GPS LNAV, BDS D1/D2). Times in the system's own time
  * scale and week numbering (GPS or BDT) exactly as broadcast; the engine converts. */
@@ -204,7 +216,8 @@ typedef struct {
 
 typedef struct apvt_engine apvt_engine;
 
-/* cfg may be NULL for defaults. */
+/* cfg may be NULL for defaults. A configuration apvt_config_check() refuses is
+ * APVT_ERR_CONFIG (no engine); that call says which field and why. */
 apvt_status apvt_create(const apvt_config *cfg, apvt_engine **out);
 void apvt_destroy(apvt_engine *engine);
 
@@ -215,8 +228,9 @@ apvt_status apvt_set_klobuchar(apvt_engine *engine, apvt_system system, const do
 
 /* One barometer sample (time in GPS week / seconds of week, pressure [Pa], temperature [K];
  * NaN temperature: 288.15 K is assumed by the altimeter's conditioner). Samples must be in
- * time order; rejected ones (NaN, out of range, spikes, out of order) return
- * APVT_ERR_ARGUMENT and leave the accepted ones untouched. */
+ * time order; the conditioner's rejections (NaN or out-of-range values, spikes, stale or
+ * out-of-order samples) return APVT_ERR_REJECTED and leave the accepted ones untouched.
+ * APVT_ERR_ARGUMENT is a bad call: NULL engine, a time tag outside its week. */
 apvt_status apvt_add_baro_sample(apvt_engine *engine, int32_t week, double tow_s,
                                  double pressure_pa, double temperature_k);
 

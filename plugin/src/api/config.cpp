@@ -8,6 +8,8 @@
 #include <fstream>
 #include <string>
 
+#include "api/guard.hpp"
+
 namespace {
 
 bool parse_double(const char *s, double &out) {
@@ -83,6 +85,26 @@ bool engine_config_from(const apvt_config &c, EngineConfig &e, std::string &why)
     why = std::string(key) + ": text field without its terminating NUL";
     return false;
   };
+  // The int switches are 0 or 1: any other value is an uninitialised or misread field, and
+  // guessing what it meant would hide the caller's bug.
+  const struct {
+    const char *key;
+    int value;
+  } switches[] = {{"PVT.systems (use_gps)", c.use_gps},
+                  {"PVT.systems (use_bds)", c.use_bds},
+                  {"PVT.iono_model (iono_klobuchar)", c.iono_klobuchar},
+                  {"PVT.tropo_model (tropo_saastamoinen)", c.tropo_saastamoinen},
+                  {"PVT.raim_fde", c.raim_fde},
+                  {"PVT.aiding", c.aiding},
+                  {"PVT.height_constraint (height_paper_ellipsoid)", c.height_paper_ellipsoid},
+                  {"PVT.range_bias_carry", c.range_bias_carry},
+                  {"PVT.clock_aiding", c.clock_aiding},
+                  {"PVT.baro_aiding", c.baro_aiding}};
+  for (const auto &sw : switches)
+    if (sw.value != 0 && sw.value != 1) {
+      why = std::string(sw.key) + ": " + std::to_string(sw.value) + " is not 0 or 1";
+      return false;
+    }
   s.elevation_mask_rad = c.elevation_mask_deg * kDegToRad;
   s.use_gps = c.use_gps != 0;
   s.use_bds = c.use_bds != 0;
@@ -237,9 +259,11 @@ apvt_config api_config_from(const EngineConfig &e) {
 extern "C" {
 
 apvt_status apvt_config_default(apvt_config *c) {
-  if (!c) return APVT_ERR_ARGUMENT;
-  *c = apvt::api_config_from(apvt::EngineConfig());
-  return APVT_OK;
+  return apvt::guarded("apvt_config_default", [&]() -> apvt_status {
+    if (!c) return APVT_ERR_ARGUMENT;
+    *c = apvt::api_config_from(apvt::EngineConfig());
+    return APVT_OK;
+  });
 }
 
 // Text to the public struct's field; the whole result is then checked by the engine's one
@@ -349,48 +373,64 @@ static apvt_status set_field(apvt_config *c, const std::string &k, const char *v
   return APVT_ERR_CONFIG;
 }
 
+apvt_status apvt_config_check(const apvt_config *c, char *err, size_t err_len) {
+  return apvt::guarded("apvt_config_check", [&]() -> apvt_status {
+    if (err && err_len) err[0] = '\0';
+    if (!c) return APVT_ERR_ARGUMENT;
+    apvt::EngineConfig checked;
+    std::string why;
+    if (apvt::engine_config_from(*c, checked, why)) return APVT_OK;
+    if (err && err_len) std::snprintf(err, err_len, "%s", why.c_str());
+    return APVT_ERR_CONFIG;
+  });
+}
+
 apvt_status apvt_config_set(apvt_config *c, const char *key, const char *value) {
-  if (!c || !key || !value) return APVT_ERR_ARGUMENT;
-  apvt_config next = *c;
-  const apvt_status st = set_field(&next, key, value);
-  if (st != APVT_OK) return st;
-  apvt::EngineConfig checked;
-  std::string why;
-  if (!apvt::engine_config_from(next, checked, why)) return APVT_ERR_CONFIG;
-  *c = next;
-  return APVT_OK;
+  return apvt::guarded("apvt_config_set", [&]() -> apvt_status {
+    if (!c || !key || !value) return APVT_ERR_ARGUMENT;
+    apvt_config next = *c;
+    const apvt_status st = set_field(&next, key, value);
+    if (st != APVT_OK) return st;
+    apvt::EngineConfig checked;
+    std::string why;
+    if (!apvt::engine_config_from(next, checked, why)) return APVT_ERR_CONFIG;
+    *c = next;
+    return APVT_OK;
+  });
 }
 
 apvt_status apvt_config_load(apvt_config *c, const char *path, char *err, size_t err_len) {
-  if (!c || !path) return APVT_ERR_ARGUMENT;
-  auto fail = [&](apvt_status s, long line, const std::string &msg) {
-    if (err && err_len) std::snprintf(err, err_len, "%s:%ld: %s", path, line, msg.c_str());
-    return s;
-  };
-  std::ifstream in(path);
-  if (!in) return fail(APVT_ERR_FILE, 0, "cannot open configuration file");
-  std::string line;
-  long n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    std::string t = trim(line);
-    if (t.empty() || t[0] == '#' || t[0] == ';' || t[0] == '[') continue;
-    const size_t eq = t.find('=');
-    if (eq == std::string::npos) return fail(APVT_ERR_CONFIG, n, "expected key=value");
-    const std::string key = trim(t.substr(0, eq));
-    std::string value = trim(t.substr(eq + 1));
-    const size_t hash = value.find_first_of("#;");
-    if (hash != std::string::npos) value = trim(value.substr(0, hash));
-    apvt_config next = *c;
-    apvt_status s = set_field(&next, key, value.c_str());
-    if (s != APVT_OK) return fail(s, n, "bad key or value '" + key + "=" + value + "'");
-    apvt::EngineConfig checked;
-    std::string why;
-    if (!apvt::engine_config_from(next, checked, why))
-      return fail(APVT_ERR_CONFIG, n, "bad value '" + key + "=" + value + "': " + why);
-    *c = next;
-  }
-  return APVT_OK;
+  return apvt::guarded("apvt_config_load", [&]() -> apvt_status {
+    if (!c || !path) return APVT_ERR_ARGUMENT;
+    auto fail = [&](apvt_status s, long line, const std::string &msg) {
+      if (err && err_len) std::snprintf(err, err_len, "%s:%ld: %s", path, line, msg.c_str());
+      return s;
+    };
+    std::ifstream in(path);
+    if (!in) return fail(APVT_ERR_FILE, 0, "cannot open configuration file");
+    std::string line;
+    long n = 0;
+    while (std::getline(in, line)) {
+      ++n;
+      std::string t = trim(line);
+      if (t.empty() || t[0] == '#' || t[0] == ';' || t[0] == '[') continue;
+      const size_t eq = t.find('=');
+      if (eq == std::string::npos) return fail(APVT_ERR_CONFIG, n, "expected key=value");
+      const std::string key = trim(t.substr(0, eq));
+      std::string value = trim(t.substr(eq + 1));
+      const size_t hash = value.find_first_of("#;");
+      if (hash != std::string::npos) value = trim(value.substr(0, hash));
+      apvt_config next = *c;
+      apvt_status s = set_field(&next, key, value.c_str());
+      if (s != APVT_OK) return fail(s, n, "bad key or value '" + key + "=" + value + "'");
+      apvt::EngineConfig checked;
+      std::string why;
+      if (!apvt::engine_config_from(next, checked, why))
+        return fail(APVT_ERR_CONFIG, n, "bad value '" + key + "=" + value + "': " + why);
+      *c = next;
+    }
+    return APVT_OK;
+  });
 }
 
 }  // extern "C"

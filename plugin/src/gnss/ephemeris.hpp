@@ -38,9 +38,11 @@ double group_delay_s(const Ephemeris &eph, const char *code);
 
 /// What makes a record unusable, or nullptr when it is fine: the one rule every way in (RINEX,
 /// the C API, the bus) goes through. Every orbit and clock field must be finite, the orbit
-/// an ellipse (sqrt(A) > 0, 0 <= e < 1), the reference times finite; a transmission time
-/// may be unknown (NaN) but not infinite. An unknown accuracy (NaN URA) makes the satellite
-/// unusable through the solver's URA gate, an unknown fit interval (NaN, 0) is the 4 h default.
+/// an ellipse (sqrt(A) > 0, 0 <= e < 1), the reference times finite, the weeks not negative,
+/// toc within a week of toe; a transmission time may be unknown (NaN) but not infinite. An
+/// unknown accuracy (NaN URA) makes the satellite unusable through the solver's URA gate, an
+/// unknown fit interval (NaN, 0) is the 4 h default; neither may be infinite, nor the fit
+/// interval negative.
 const char *ephemeris_problem(const Ephemeris &eph);
 
 /// The URA of a broadcast URA index [m]: the upper bound of its bin (IS-GPS-200 20.3.3.3.1.3;
@@ -65,9 +67,21 @@ class EphemerisStore {
   const Ephemeris *select(const SatId &sat, const GpsTime &t) const;
   size_t size() const;
 
+  /// For a store that is asked in time order (the engine's): drops every record no epoch from
+  /// t on can select (t - toe beyond its validity), so a node running for months keeps only
+  /// the records of the hours around now. Offline stores holding a whole file never call it.
+  void forget_before(const GpsTime &t);
+  /// At most this many records per satellite: a decoder sending ever new records with future
+  /// reference times cannot grow the store without bound (in normal life a satellite has 2-4
+  /// records within a validity window). The one farthest from the last forget_before() time
+  /// goes first.
+  static constexpr size_t kMaxPerSatellite = 32;
+
  private:
   std::map<SatId, std::vector<Ephemeris>> by_sat_;  ///< sorted by toe
   std::map<SatId, double> max_validity_s_;          ///< bounds the scan in select()
+  GpsTime now_;                                     ///< of the last forget_before()
+  bool have_now_ = false;
 };
 
 }  // namespace apvt

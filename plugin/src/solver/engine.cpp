@@ -38,7 +38,30 @@ BaroConfig baro_config(const EngineConfig &c, BaroCalibration policy, double win
   return b;
 }
 
+// The speeds the dynamics models allow: a static antenna is at most carried by hand, a
+// pedestrian at most runs (10 m/s is a sprint); a vehicle's is the configured bound
+// (PVT.max_speed_mps, which also caps the other two).
+constexpr double kStaticSpeed_mps = 1.0;
+constexpr double kPedestrianSpeed_mps = 10.0;
+// The mirror of a two-satellite fix lies across the plane through both satellites and the
+// Earth's centre: for satellites well above the horizon, thousands of km away (test_aided).
+// A region of 1000 km radius around the last trusted fix then may hold both, and the last fix
+// no longer tells which is the receiver: beyond it, the prior is dropped. At 100 m/s that is
+// after 2.8 h, well past the clock prediction's own limit (PVT.clock_max_age_s, 1 h).
+constexpr double kMaxPriorRadius_m = 1.0e6;
+
 }  // namespace
+
+double mirror_prior_radius_m(const EngineConfig &cfg, double prior_sigma_m, double elapsed_s) {
+  double speed_mps = cfg.spp.max_speed_mps;
+  if (cfg.filter.dynamics == Dynamics::Static) speed_mps = std::min(speed_mps, kStaticSpeed_mps);
+  if (cfg.filter.dynamics == Dynamics::Pedestrian)
+    speed_mps = std::min(speed_mps, kPedestrianSpeed_mps);
+  // The last trusted fix's uncertainty (5 sigma, and 50 m for what its covariance misses) plus
+  // the distance the receiver can have travelled since.
+  const double r = 5.0 * prior_sigma_m + 50.0 + speed_mps * std::max(0.0, elapsed_s);
+  return r <= kMaxPriorRadius_m ? r : kNaN;
+}
 
 Engine::Engine(const EngineConfig &cfg)
     : cfg_(cfg),
@@ -173,11 +196,9 @@ AidingInput Engine::aiding_at(const GpsTime &t) {
     }
   }
   if (have_prior_) {
-    a.have_prior = true;
+    a.prior_radius_m = mirror_prior_radius_m(cfg_, prior_sigma_m_, t - prior_time_);
+    a.have_prior = std::isfinite(a.prior_radius_m);
     a.prior_m = prior_m_;
-    // Where the receiver can be now: the last trusted fix's uncertainty (5 sigma) plus the
-    // distance it can have travelled since.
-    a.prior_radius_m = 5.0 * prior_sigma_m_ + 50.0 + cfg_.spp.max_speed_mps * (t - prior_time_);
   }
   return a;
 }
@@ -207,11 +228,15 @@ void Engine::calibrate(const Solution &sol, bool stationary) {
   const double sigma_u = std::sqrt(std::max(0.0, (R * sol.covariance_m2 * R.transpose())(2, 2)));
   baro_last_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop, stationary);
   baro_average_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop, stationary);
-  for (const SatUse &u : sol.sats) {
-    if (!u.used || !std::isfinite(u.residual_m)) continue;
-    auto &h = residuals_[u.sat];
-    h.push_back({sol.time, u.residual_m});
+  for (const SatUse &u : sol.sats)
+    if (u.used && std::isfinite(u.residual_m))
+      residuals_[u.sat].push_back({sol.time, u.residual_m});
+  // Every satellite's history, used now or not, keeps only the window: a satellite that set
+  // (or a PRN never seen again) leaves no entry behind.
+  for (auto it = residuals_.begin(); it != residuals_.end();) {
+    auto &h = it->second;
     while (!h.empty() && sol.time - h.front().first > cfg_.clock_window_s) h.pop_front();
+    it = h.empty() ? residuals_.erase(it) : std::next(it);
   }
   ++status_.calibrations;
   status_.baro_drift_mps = altimeter().calibration_epoch().drift_mps;
@@ -223,6 +248,10 @@ SolveStatus Engine::solve(const ObsEpoch &epoch, Solution &sol) {
   if (have_last_ && !(last_time_ < epoch.time)) return SolveStatus::OutOfOrder;
   have_last_ = true;
   last_time_ = epoch.time;
+  // Epochs only go forward: what no later epoch can use is dropped, so that a node running
+  // for months holds the state of the satellites of the last hours only.
+  nav_.ephemerides.forget_before(epoch.time);
+  smoother_.forget_unseen(epoch.time);
   // New broadcast ionosphere parameters: the smoother's model rates are from the old ones.
   const auto same = [](const KlobucharParams &a, const KlobucharParams &b) {
     return a.valid == b.valid && a.alpha == b.alpha && a.beta == b.beta;
@@ -242,7 +271,10 @@ SolveStatus Engine::solve(const ObsEpoch &epoch, Solution &sol) {
   }
   sol = solve_spp(*input, nav_, cfg_.spp, last_position_m_, have_met_ ? &met_ : nullptr,
                   cfg_.aiding ? &aid : nullptr);
-  if (sol.mode != SolutionMode::None) last_position_m_ = sol.position_m;
+  // Only a trusted fix seeds the next epoch: one flagged MIRROR_POSSIBLE (or failing the
+  // residual test, or with a stale aid) may be the wrong one of two solutions, and starting
+  // there would pull the next epoch's iteration towards it.
+  if (sol.trusted) last_position_m_ = sol.position_m;
   // Doppler from the raw epoch (the smoother does not touch it), aided like the position.
   VelocityAid vaid;
   if (cfg_.aiding && cfg_.clock_aiding && aid.clock_available) {

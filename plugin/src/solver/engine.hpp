@@ -1,7 +1,7 @@
 // The stateful per-receiver engine behind the C API handle: holds the navigation context,
 // the clock predictors and the barometric altimeter, enforces time order and seeds each
-// epoch with the last fix. Both the C API and the offline tools go through this class, so
-// there is one way to turn epochs into solutions.
+// epoch with the last trusted fix. Both the C API and the offline tools go through this
+// class, so there is one way to turn epochs into solutions.
 #pragma once
 
 #include <array>
@@ -38,6 +38,11 @@ struct AidingStatus {
 /// solution (mode None, flags saying why).
 enum class SolveStatus : uint8_t { Ok, OutOfOrder, TooFewSats, NotConverged, Residuals, Geometry };
 
+/// How far from its last trusted fix the receiver may be after elapsed_s [m], for telling a
+/// two-satellite fix from its mirror; NaN when that region is too large to tell them apart
+/// (no prior then: a mirror that converges is flagged, not guessed away). See engine.cpp.
+double mirror_prior_radius_m(const EngineConfig &cfg, double prior_sigma_m, double elapsed_s);
+
 class Engine {
  public:
   /// cfg must have passed EngineConfig::validate().
@@ -59,6 +64,9 @@ class Engine {
 
   const Eigen::Vector3d &last_position() const { return last_position_m_; }
   const AidingStatus &aiding_status() const { return status_; }
+  /// Per-satellite entries of the engine's own state (residual histories, smoothing filters;
+  /// the filter estimator bounds its own): for tests that it stays bounded.
+  size_t per_satellite_entries() const { return residuals_.size() + smoother_.entries(); }
 
  private:
   AidingInput aiding_at(const GpsTime &t);
