@@ -15,6 +15,18 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 add_compile_options(-Wall -Wextra)
 
+# Fuzzing (tests/fuzz, scripts/fuzz.sh): every library instrumented for libFuzzer's coverage
+# and checked by ASan and UBSan, a finding stopping the run (no recovery).
+option(APVT_FUZZ "build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(APVT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "APVT_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Real data sets used by accuracy tests and benchmarks; never copied into the project.
 set(APVT_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "shared real-data folder")
 

@@ -158,3 +158,7 @@ apvt_layer_tests(sim LIBS apvt_sim)
 add_test(NAME sim_rtklib_budget COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/rtklib_budget.sh
   ${CMAKE_BINARY_DIR}/bin ${APVT_BUS_PYTHON} ${CMAKE_BINARY_DIR}/sim_budget)
 set_tests_properties(sim_rtklib_budget PROPERTIES LABELS "sim;rtklib" TIMEOUT 300)
+
+# Fuzz targets (tests/fuzz): their committed inputs replayed in every build, libFuzzer
+# programs with -DAPVT_FUZZ=ON (scripts/fuzz.sh).
+add_subdirectory(fuzz)

@@ -92,6 +92,11 @@ bool load_config(const std::string &path, apvt_config &cfg, BusConfig &bus, std:
     err = path + ":0: cannot open configuration file";
     return false;
   }
+  return load_config(in, path, cfg, bus, err);
+}
+
+bool load_config(std::istream &in, const std::string &path, apvt_config &cfg, BusConfig &bus,
+                 std::string &err) {
   std::string line;
   long n = 0;
   while (std::getline(in, line)) {

@@ -6,6 +6,7 @@
 // lines are handled here, anything else is an error naming file and line.
 #pragma once
 
+#include <istream>
 #include <string>
 
 #include "apvt/apvt.h"
@@ -48,5 +49,8 @@ bool set_bus_key(BusConfig &bus, const std::string &key, const std::string &valu
 /// Reads an INI file (same lexical rules as apvt_config_load: '#'/';' comments, [sections]
 /// ignored, "Role.key=value"). False with "file:line: problem" on the first bad line.
 bool load_config(const std::string &path, apvt_config &cfg, BusConfig &bus, std::string &err);
+/// The same on a stream (the file's content, named `path` in messages).
+bool load_config(std::istream &in, const std::string &path, apvt_config &cfg, BusConfig &bus,
+                 std::string &err);
 
 }  // namespace apvt_bus

@@ -363,12 +363,26 @@ apvt_status apvt_config_set(apvt_config *c, const char *key, const char *value) 
 
 apvt_status apvt_config_load(apvt_config *c, const char *path, char *err, size_t err_len) {
   if (!c || !path) return APVT_ERR_ARGUMENT;
+  std::string why;
+  std::ifstream in(path);
+  apvt_status s = APVT_ERR_FILE;
+  if (in)
+    s = apvt::load_config_stream(*c, in, path, why);
+  else
+    why = std::string(path) + ":0: cannot open configuration file";
+  if (s != APVT_OK && err && err_len) std::snprintf(err, err_len, "%s", why.c_str());
+  return s;
+}
+
+}  // extern "C"
+
+apvt_status apvt::load_config_stream(apvt_config &config, std::istream &in,
+                                     const std::string &name, std::string &err) {
+  apvt_config *c = &config;
   auto fail = [&](apvt_status s, long line, const std::string &msg) {
-    if (err && err_len) std::snprintf(err, err_len, "%s:%ld: %s", path, line, msg.c_str());
+    err = name + ":" + std::to_string(line) + ": " + msg;
     return s;
   };
-  std::ifstream in(path);
-  if (!in) return fail(APVT_ERR_FILE, 0, "cannot open configuration file");
   std::string line;
   long n = 0;
   while (std::getline(in, line)) {
@@ -392,5 +406,3 @@ apvt_status apvt_config_load(apvt_config *c, const char *path, char *err, size_t
   }
   return APVT_OK;
 }
-
-}  // extern "C"

@@ -2,6 +2,7 @@
 // engine's typed EngineConfig. The one place where keys, text values and units meet.
 #pragma once
 
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,11 @@ bool engine_config_from(const apvt_config &in, EngineConfig &out, std::string &w
 /// The public struct for an engine configuration (apvt_config_default is this of the
 /// defaults).
 apvt_config api_config_from(const EngineConfig &in);
+
+/// apvt_config_load() on a stream (the file's content, named `name` in messages): err gets
+/// "name:line: problem" on failure.
+apvt_status load_config_stream(apvt_config &config, std::istream &in, const std::string &name,
+                               std::string &err);
 
 /// Splits "C1C,C1, P1" into codes; empty items dropped.
 std::vector<std::string> split_codes(const std::string &list);

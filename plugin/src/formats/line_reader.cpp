@@ -9,6 +9,9 @@ namespace apvt {
 struct LineReader::Impl {
   gzFile f = nullptr;
   bool failed = false;
+  bool in_memory = false;
+  std::string text;  // open_text(): the whole content, read from `at`
+  size_t at = 0;
   char buf[4096];
   ~Impl() {
     if (f) gzclose(f);
@@ -29,6 +32,15 @@ bool LineReader::open(const std::string &path) {
   return true;
 }
 
+void LineReader::open_text(const std::string &name, std::string text) {
+  impl_ = std::make_unique<Impl>();
+  path_ = name;
+  line_no_ = 0;
+  has_pending_ = false;
+  impl_->in_memory = true;
+  impl_->text = std::move(text);
+}
+
 bool LineReader::failed() const {
   return impl_ && impl_->failed;
 }
@@ -40,6 +52,17 @@ bool LineReader::next(std::string &line) {
     return true;
   }
   line.clear();
+  if (impl_ && impl_->in_memory) {
+    const std::string &t = impl_->text;
+    if (impl_->at >= t.size()) return false;
+    size_t end = t.find('\n', impl_->at);
+    if (end == std::string::npos) end = t.size();
+    line.assign(t, impl_->at, end - impl_->at);
+    impl_->at = end + 1;
+    while (!line.empty() && line.back() == '\r') line.pop_back();
+    ++line_no_;
+    return true;
+  }
   if (!impl_ || !impl_->f) return false;
   bool any = false;
   // gzgets stops at the buffer size, so long RINEX 3 lines arrive in pieces.

@@ -14,6 +14,9 @@ class LineReader {
   LineReader(const LineReader &) = delete;
   LineReader &operator=(const LineReader &) = delete;
   bool open(const std::string &path);
+  /// Reads `text` instead of a file (plain text only), named `name` in messages: the readers'
+  /// in-memory entry point, for fuzzing and for tests that build a file in a string.
+  void open_text(const std::string &name, std::string text);
   /// Next line without the trailing newline / CR; false at end of file.
   bool next(std::string &line);
   /// Gives back the line next() just returned (a record reader that read one line too far):

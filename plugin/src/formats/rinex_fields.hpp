@@ -146,14 +146,11 @@ inline bool parse_sat(const std::string &l, size_t pos, SatId &sat) {
 }
 
 
-/// Opens a RINEX file and checks its first record, the same way for every file type: the
-/// type letter (column 21) is left to the caller. On success `l` holds that record.
-inline bool open_rinex(LineReader &in, const std::string &path, std::string &l, double &version,
-                Diagnostics &diag) {
-  if (!in.open(path)) {
-    diag.add(path, 0, "cannot open file");
-    return false;
-  }
+/// Checks the first record of an opened reader (a file or open_text()), the same way for
+/// every file type: the type letter (column 21) is left to the caller. On success `l` holds
+/// that record.
+inline bool start_rinex(LineReader &in, std::string &l, double &version, Diagnostics &diag) {
+  const std::string &path = in.path();
   if (!in.next(l)) {
     diag.add(path, 0, in.failed() ? "cannot read file (corrupt compression?)" : "empty file");
     return false;
@@ -170,6 +167,16 @@ inline bool open_rinex(LineReader &in, const std::string &path, std::string &l, 
     return false;
   }
   return true;
+}
+
+/// Opens a RINEX file, then start_rinex().
+inline bool open_rinex(LineReader &in, const std::string &path, std::string &l, double &version,
+                       Diagnostics &diag) {
+  if (!in.open(path)) {
+    diag.add(path, 0, "cannot open file");
+    return false;
+  }
+  return start_rinex(in, l, version, diag);
 }
 
 }  // namespace apvt::rinex

@@ -12,8 +12,17 @@ using namespace rinex;
 
 bool read_rinex_met(const std::string &path, MetData &met, Diagnostics &diag) {
   LineReader in;
+  if (!in.open(path)) {
+    diag.add(path, 0, "cannot open file");
+    return false;
+  }
+  return read_rinex_met_lines(in, met, diag);
+}
+
+bool read_rinex_met_lines(LineReader &in, MetData &met, Diagnostics &diag) {
+  const std::string &path = in.path();
   std::string l;
-  if (!open_rinex(in, path, l, met.version, diag)) return false;
+  if (!start_rinex(in, l, met.version, diag)) return false;
   if (l.size() <= 20 || l[20] != 'M') {
     diag.add(path, 1, "not a meteorological file");
     return false;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "formats/line_reader.hpp"
 #include "gnss/types.hpp"
 
 namespace apvt {
@@ -21,6 +22,8 @@ struct MetData {
 };
 
 bool read_rinex_met(const std::string &path, MetData &met, Diagnostics &diag);
+/// The same from an opened reader (LineReader::open_text() for text in memory).
+bool read_rinex_met_lines(LineReader &in, MetData &met, Diagnostics &diag);
 
 /// Sorts the series and shifts it by whole days so that its first day falls on `day` (any
 /// time on the target date), keeping the times of day: to drive a barometer from a real

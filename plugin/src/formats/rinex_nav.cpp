@@ -275,9 +275,18 @@ bool decode_record(const std::vector<std::string> &rec, const std::vector<long> 
 
 bool read_rinex_nav(const std::string &path, NavData &nav, Diagnostics &diag) {
   LineReader in;
+  if (!in.open(path)) {
+    diag.add(path, 0, "cannot open file");
+    return false;
+  }
+  return read_rinex_nav_lines(in, nav, diag);
+}
+
+bool read_rinex_nav_lines(LineReader &in, NavData &nav, Diagnostics &diag) {
+  const std::string &path = in.path();
   std::string l;
   double version = 0;
-  if (!open_rinex(in, path, l, version, diag)) return false;
+  if (!start_rinex(in, l, version, diag)) return false;
   const bool v3 = version >= 3;
   const char type = l.size() > 20 ? l[20] : ' ';
   char file_sys = 'G';

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "formats/line_reader.hpp"
 #include "gnss/types.hpp"
 
 namespace apvt {
@@ -21,6 +22,8 @@ struct NavData {
 
 /// Reads a whole navigation file and appends to nav (so several files can be merged).
 bool read_rinex_nav(const std::string &path, NavData &nav, Diagnostics &diag);
+/// The same from an opened reader (LineReader::open_text() for text in memory).
+bool read_rinex_nav_lines(LineReader &in, NavData &nav, Diagnostics &diag);
 
 /// The Klobuchar set to use when no nav file of the day has one: the broadcast of
 /// 2004-01-01, which RTKLIB also ships as its default. Rough, but far better than nothing.

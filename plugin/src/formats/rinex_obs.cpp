@@ -239,12 +239,28 @@ void obs_header_line(const std::string &l, long no, ObsHeader &h, RinexObsState 
 }  // namespace
 
 bool RinexObsReader::open(const std::string &path, Diagnostics &diag) {
+  st_.reset();
+  if (!in_.open(path)) {
+    diag.add(path, 0, "cannot open file");
+    return false;
+  }
+  return start(diag);
+}
+
+bool RinexObsReader::open_text(const std::string &name, std::string text, Diagnostics &diag) {
+  st_.reset();
+  in_.open_text(name, std::move(text));
+  return start(diag);
+}
+
+bool RinexObsReader::start(Diagnostics &diag) {
   st_ = std::make_unique<RinexObsState>();
   header_ = ObsHeader{};
   RinexObsState &st = *st_;
+  const std::string &path = in_.path();
   st.path = path;
   std::string &l = st.line;
-  if (!open_rinex(in_, path, l, header_.version, diag)) return false;
+  if (!start_rinex(in_, l, header_.version, diag)) return false;
   if (l.size() <= 20 || l[20] != 'O') {
     diag.add(path, 1, "not an observation file (type column 21 is not 'O')");
     return false;

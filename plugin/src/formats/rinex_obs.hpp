@@ -39,12 +39,15 @@ class RinexObsReader {
   RinexObsReader();
   ~RinexObsReader();
   bool open(const std::string &path, Diagnostics &diag);
+  /// The same for a file's content in memory, named `name` in messages.
+  bool open_text(const std::string &name, std::string text, Diagnostics &diag);
   const ObsHeader &header() const { return header_; }
   /// Next observation epoch (flags 0 and 1 only; event records are skipped, bad records are
   /// reported and skipped). False at end of file.
   bool next(ObsEpoch &epoch, Diagnostics &diag);
 
  private:
+  bool start(Diagnostics &diag);
   bool next_v2(ObsEpoch &epoch, Diagnostics &diag);
   bool next_v3(ObsEpoch &epoch, Diagnostics &diag);
   LineReader in_;

@@ -94,6 +94,11 @@ bool Sp3::read(const std::string &path, Diagnostics &diag) {
     diag.add(path, 0, "cannot open SP3 file");
     return false;
   }
+  return read(in, diag);
+}
+
+bool Sp3::read(LineReader &in, Diagnostics &diag) {
+  const std::string &path = in.path();
   std::string line;
   if (!in.next(line) || line.size() < 3 || line[0] != '#' ||
       std::string("abcd").find(line[1]) == std::string::npos) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "formats/line_reader.hpp"
 #include "gnss/types.hpp"
 
 namespace apvt {
@@ -30,6 +31,8 @@ class Sp3 {
   /// reported in diag with file and line and skipped; false only if the file or its header
   /// cannot be read.
   bool read(const std::string &path, Diagnostics &diag);
+  /// The same from an opened reader (LineReader::open_text() for text in memory).
+  bool read(LineReader &in, Diagnostics &diag);
 
   /// Adds one sample (the reader uses it; tests build synthetic orbits with it). Samples may
   /// come in any order; a second sample for the same satellite and epoch is ignored.

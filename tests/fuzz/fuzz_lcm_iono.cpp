@@ -1,0 +1,9 @@
+// One message on the node's APVT_IONO channel from raw bytes: decoded by the generated
+// iono_t code and handled by apvt_bus::Node as lcm_node.cpp hands it over,
+// between the real ephemerides of the USNO golden input and its first epochs.
+#include "harness.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+  apvt_fuzz::node_run("APVT_IONO", data, size);
+  return 0;
+}
