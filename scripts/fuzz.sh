@@ -24,7 +24,7 @@ targets() {
   done
 }
 
-log() { printf '[fuzz] %s\n' "$*" >&2; }
+fuzz_log() { printf '[fuzz] %s\n' "$*" >&2; }
 
 usage() {
   sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2
@@ -39,21 +39,21 @@ build() {
   if ! command -v clang++ >/dev/null || ! command -v clang >/dev/null; then
     local sudo=()
     [ "$(id -u)" -ne 0 ] && sudo=(sudo)
-    log "installing clang"
+    fuzz_log "installing clang"
     "${sudo[@]}" apt-get update -qq
     DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq clang >/dev/null
   fi
   install_venv
   if [ ! -f "$BUILD/build.ninja" ]; then
-    log "configuring $BUILD (clang, libFuzzer, ASan, UBSan)"
+    fuzz_log "configuring $BUILD (clang, libFuzzer, ASan, UBSan)"
     # -O1 with assertions (no NDEBUG): Eigen's index checks and our own asserts are findings.
     CC=clang CXX=clang++ cmake -S "$APVT_ROOT" -B "$BUILD" -G Ninja -DAPVT_FUZZ=ON \
       -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_C_FLAGS_FUZZ="-O1 -g" -DCMAKE_CXX_FLAGS_FUZZ="-O1 -g" \
       -DCMAKE_PREFIX_PATH="$(lcm_prefix)" >/dev/null
   fi
-  log "building $*"
+  fuzz_log "building $*"
   cmake --build "$BUILD" --target "$@" -- -j"$(nproc)" | grep -Ev '^\[[0-9]+/[0-9]+\]' || true
-  [ "${PIPESTATUS[0]}" -eq 0 ] || { log "build failed"; return 1; }
+  [ "${PIPESTATUS[0]}" -eq 0 ] || { fuzz_log "build failed"; return 1; }
 }
 
 # run TARGET SECONDS [libFuzzer flags...]: 0 when nothing was found.
@@ -70,7 +70,7 @@ run() {
   esac
   local seeds=("$FUZZ_DIR/corpus/$t")
   [ -d "$FUZZ_DIR/regressions/$t" ] && seeds+=("$FUZZ_DIR/regressions/$t")
-  log "$t: ${secs} s"
+  fuzz_log "$t: ${secs} s"
   # detect_leaks: a leak is a finding too. -timeout: an input taking 10 s is a hang.
   local rc=0
   ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}" \
@@ -81,7 +81,7 @@ run() {
   grep -E '^(stat::number_of_executed_units|stat::new_units_added|#[0-9]+ *DONE)' \
     "$BUILD/findings/$t.log" | sed "s/^/[fuzz] $t: /" >&2 || true
   if [ "$rc" -ne 0 ]; then
-    log "$t: FINDING (exit $rc), log $BUILD/findings/$t.log, input in $found/"
+    fuzz_log "$t: FINDING (exit $rc), log $BUILD/findings/$t.log, input in $found/"
     grep -m5 -E 'ERROR|runtime error|apvt fuzz finding|SUMMARY' "$BUILD/findings/$t.log" >&2 || true
   fi
   return "$rc"
@@ -101,12 +101,12 @@ case "$1" in
     for t in "${all[@]}"; do
       run "$t" "$2" || failed+=("$t")
     done
-    log "$(( SECONDS - start )) s in all (build and runs)"
+    fuzz_log "$(( SECONDS - start )) s in all (build and runs)"
     if [ ${#failed[@]} -gt 0 ]; then
-      log "findings in: ${failed[*]}"
+      fuzz_log "findings in: ${failed[*]}"
       exit 1
     fi
-    log "no findings in ${#all[@]} targets"
+    fuzz_log "no findings in ${#all[@]} targets"
     ;;
   -*)
     usage
@@ -114,7 +114,7 @@ case "$1" in
   *)
     [ $# -ge 2 ] || usage
     t="$1"
-    targets | grep -qx "$t" || { log "unknown target '$t' (scripts/fuzz.sh --list)"; exit 2; }
+    targets | grep -qx "$t" || { fuzz_log "unknown target '$t' (scripts/fuzz.sh --list)"; exit 2; }
     build "fuzz_$t"
     shift
     run "$t" "$@"

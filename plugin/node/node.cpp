@@ -13,6 +13,7 @@
 #include "apvt/pvt_t.hpp"
 #include "apvt/status_t.hpp"
 #include "convert.hpp"
+#include "decode.hpp"
 
 namespace apvt_bus {
 
@@ -114,7 +115,7 @@ template <class T>
 bool Node::decode(const void *data, size_t size, ChannelStats &cs, const char *type, T &msg,
                   int64_t now_us) {
   ++cs.received;
-  if (msg.decode(data, 0, static_cast<int>(size)) < 0) {
+  if (!decode_message(msg, data, size)) {
     reject(cs,
            "message " + std::to_string(cs.received) + ": " + std::to_string(size) +
                " bytes do not decode as " + type +
