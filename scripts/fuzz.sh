@@ -114,7 +114,7 @@ case "$1" in
   *)
     [ $# -ge 2 ] || usage
     t="$1"
-    targets | grep -qx "$t" || { fuzz_log "unknown target '$t' (scripts/fuzz.sh --list)"; exit 2; }
+    grep -qx "$t" <(targets) || { fuzz_log "unknown target '$t' (scripts/fuzz.sh --list)"; exit 2; }
     build "fuzz_$t"
     shift
     run "$t" "$@"

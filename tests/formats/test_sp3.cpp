@@ -216,6 +216,30 @@ static void test_gzip_and_bad_files(void **) {
   std::remove(tmpl2);
 }
 
+// Found by fuzz_sp3: an epoch line's year was not bounded, and year 99999999 overflowed the
+// week number (an int) in gps_from_civil. Such a line is a bad epoch, skipped with its records.
+static void test_epoch_year_out_of_range(void **) {
+  const std::string head =
+      "#dP2020  6 25  0  0  0.00000000       2 ORBIT IGS14 HLM  APVT\n"
+      "%c G  cc GPS ccc cccc cccc cccc cccc ccccc ccccc ccccc ccccc\n";
+  const std::string good = "*  2020  6 25  0  0  0.00000000\n"
+                           "PG01  17099.963253  14722.565850  14009.672071    103.600000\n";
+  for (const char *year : {"99999999", "1979", "2200"}) {
+    apvt::Sp3 sp3;
+    apvt::Diagnostics diag;
+    apvt::LineReader in;
+    in.open_text("year.sp3", head + good + "*  " + year +
+                                 "  6 25  0 15  0.00000000\n"
+                                 "PG01  17099.963253  14722.565850  14009.672071    103.600000\n"
+                                 "EOF\n");
+    assert_true(sp3.read(in, diag));
+    // The bad epoch and its position record: two records skipped, one epoch kept.
+    assert_int_equal(diag.skipped_records, 2);
+    assert_int_equal(sp3.epochs().size(), 1);
+    assert_int_equal(sp3.epochs().front().week, 2111);
+  }
+}
+
 static void test_add_out_of_order(void **) {
   Sp3 sp3;
   for (int k : {5, 1, 9, 0, 3, 2, 8, 7, 4, 6, 11, 10, 3})  // 3 twice: ignored
@@ -241,6 +265,7 @@ int main() {
       cmocka_unit_test(test_time_systems),
       cmocka_unit_test(test_gzip_and_bad_files),
       cmocka_unit_test(test_add_out_of_order),
+      cmocka_unit_test(test_epoch_year_out_of_range),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
