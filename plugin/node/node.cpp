@@ -89,6 +89,10 @@ bool Node::handle(const std::string &channel, const void *data, size_t size, int
 void Node::reject(ChannelStats &cs, const std::string &what, int64_t now_us) {
   ++cs.rejected;
   last_error_ = cs.channel + ": " + what;
+  // The text may quote the refused message's own strings: a NUL would cut the status
+  // message's string (LCM encodes up to it) and control bytes would reach the terminal.
+  for (char &c : last_error_)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
   last_error_us_ = now_us;
   have_error_ = true;
   if (quiet_) return;

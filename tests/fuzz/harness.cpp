@@ -21,10 +21,12 @@ struct CheckedOutput : apvt_bus::Output {
     const int n = static_cast<int>(data.size());
     if (channel == "APVT_PVT") {
       apvt::pvt_t p;
-      if (p.decode(data.data(), 0, n) != n) finding("the node published a pvt_t that does not decode");
+      if (p.decode(data.data(), 0, n) != n)
+        finding("the node published a pvt_t that does not decode to its own length");
     } else if (channel == "APVT_STATUS") {
       apvt::status_t s;
-      if (s.decode(data.data(), 0, n) != n) finding("the node published a status_t that does not decode");
+      if (s.decode(data.data(), 0, n) != n)
+        finding("the node published a status_t that does not decode to its own length");
     }
     return true;
   }
@@ -37,7 +39,8 @@ const std::vector<apvt_replay::Event> &golden_events() {
     std::vector<apvt_replay::Event> ev;
     apvt_replay::LogReader log;
     std::string err;
-    const std::string path = std::string(APVT_FUZZ_SOURCE_DIR) + "/tests/replay/golden/usno.in.lcmlog";
+    const std::string path =
+        std::string(APVT_FUZZ_SOURCE_DIR) + "/tests/replay/golden/usno.in.lcmlog";
     if (!log.open(path, err)) {
       std::fprintf(stderr, "%s\n", err.c_str());
       std::exit(2);
