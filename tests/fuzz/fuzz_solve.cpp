@@ -34,7 +34,8 @@ struct Bytes {
 constexpr int kMaxRecords = 64;
 
 void check_solution(apvt_status st, const apvt_solution &sol, apvt_engine *engine) {
-  if (st < APVT_OK || st >= APVT_STATUS_COUNT) apvt_fuzz::finding("apvt_solve: status out of range");
+  if (st < APVT_OK || st >= APVT_STATUS_COUNT)
+    apvt_fuzz::finding("apvt_solve: status out of range");
   if (st != APVT_OK) return;
   if (sol.mode > APVT_MODE_CLOCK_BARO) apvt_fuzz::finding("apvt_solve: mode out of range");
   if (sol.mode != APVT_MODE_NONE &&

@@ -144,8 +144,8 @@ bool Sp3::read(LineReader &in, Diagnostics &diag) {
       double s;
       // The year bounded as in the RINEX readers: a week number must fit an int.
       if (std::sscanf(line.c_str() + 1, "%d %d %d %d %d %lf", &y, &mo, &d, &h, &mi, &s) != 6 ||
-          y < 1980 || y >= 2200 || mo < 1 || mo > 12 || d < 1 || d > 31 || h < 0 || h > 24 || mi < 0 || mi > 59 || s < 0 ||
-          s > 61) {
+          y < 1980 || y >= 2200 || mo < 1 || mo > 12 || d < 1 || d > 31 || h < 0 || h > 24 ||
+          mi < 0 || mi > 59 || s < 0 || s > 61) {
         diag.add(path, ln, "bad SP3 epoch line");
         ++diag.skipped_records;
         have_epoch = false;
