@@ -504,6 +504,33 @@ static void test_choose_klobuchar(void **) {
   assert_false(c.bds.valid);
 }
 
+// Found by fuzz_rinex_obs: a RINEX 3 "SYS / # / OBS TYPES" record in a version 2 file gave
+// GPS three codes and every other system none, and the epoch's GLONASS satellite was read
+// with GPS's count of values from an empty code table. The record is refused; the
+// version 2 types apply to every system.
+static void test_obs2_with_rinex3_types_record(void **) {
+  const std::string text =
+      "     2.11           OBSERVATION DATA    M (MIXED)           RINEX VERSION / TYPE\n"
+      "G    3 C1C L1C S1C                                          SYS / # / OBS TYPES\n"
+      "     2    C1    L1                                          # / TYPES OF OBSERV\n"
+      "  2015     3    14     0     0    0.0000000     GPS         TIME OF FIRST OBS\n"
+      "                                                            END OF HEADER\n"
+      " 15  3 14  0  0  0.0000000  0  2G01R02\n"
+      "  20100000.123   105525003.000 7\n"
+      "  20700001.623   108675003.000 7\n";
+  Diagnostics diag;
+  RinexObsReader r;
+  assert_true(r.open_text("mixed.obs", text, diag));
+  assert_int_equal(diag.entries.size(), 1);
+  assert_true(diag.entries[0].message.find("SYS / # / OBS TYPES in a RINEX 2 file") !=
+              std::string::npos);
+  ObsEpoch e;
+  assert_true(r.next(e, diag));
+  assert_int_equal(e.sats.size(), 2);
+  for (const SatObs &so : e.sats) assert_int_equal(so.values.size(), 2);
+  assert_near(e.sats[1].get("C1C"), 20700001.623, 1e-6);
+}
+
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_line_reader_long_lines_and_crlf),
@@ -519,6 +546,7 @@ int main() {
       cmocka_unit_test(test_met2),
       cmocka_unit_test(test_met3),
       cmocka_unit_test(test_choose_klobuchar),
+      cmocka_unit_test(test_obs2_with_rinex3_types_record),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -189,6 +189,10 @@ void obs_header_line(const std::string &l, long no, ObsHeader &h, RinexObsState 
     for (Sys s : kAllSys)
       if (s != Sys::GPS) h.obs_types[s] = v;
     if (v.size() >= st.types_expected) st.v2_types_open = false;
+  } else if (lab == "SYS / # / OBS TYPES" && h.version < 3) {
+    // A RINEX 3 record: taken in a version 2 file, it gave some systems fewer codes than the
+    // version 2 epochs carry values (read past the end of the code table, fuzz_rinex_obs).
+    diag.add(st.path, no, "SYS / # / OBS TYPES in a RINEX 2 file, ignored");
   } else if (lab == "SYS / # / OBS TYPES") {
     if (l[0] != ' ') {
       const Sys s = sys_from_letter(l[0]);
