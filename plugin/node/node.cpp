@@ -13,6 +13,7 @@
 #include "apvt/pvt_t.hpp"
 #include "apvt/status_t.hpp"
 #include "convert.hpp"
+#include "decode.hpp"
 
 namespace apvt_bus {
 
@@ -88,6 +89,10 @@ bool Node::handle(const std::string &channel, const void *data, size_t size, int
 void Node::reject(ChannelStats &cs, const std::string &what, int64_t now_us) {
   ++cs.rejected;
   last_error_ = cs.channel + ": " + what;
+  // The text may quote the refused message's own strings: a NUL would cut the status
+  // message's string (LCM encodes up to it) and control bytes would reach the terminal.
+  for (char &c : last_error_)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
   last_error_us_ = now_us;
   have_error_ = true;
   if (quiet_) return;
@@ -114,7 +119,7 @@ template <class T>
 bool Node::decode(const void *data, size_t size, ChannelStats &cs, const char *type, T &msg,
                   int64_t now_us) {
   ++cs.received;
-  if (msg.decode(data, 0, static_cast<int>(size)) < 0) {
+  if (!decode_message(msg, data, size)) {
     reject(cs,
            "message " + std::to_string(cs.received) + ": " + std::to_string(size) +
                " bytes do not decode as " + type +

@@ -133,6 +133,17 @@ static void input_validation(void **state) {
   assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);
   e.transmit_s = NAN;
   assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_OK);
+  /* Finite but outside any week near the record's (found by fuzz_lcm_ephemeris: the week
+   * number overflowed), and weeks no receiver will see. */
+  e.transmit_s = 1e260;
+  assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);
+  e.transmit_s = -2.0 * 604800.0;
+  assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);
+  e = good_ephemeris();
+  e.week = 2147483647;
+  e.toc_week = 2147483647;
+  assert_int_equal(apvt_add_ephemeris(eng, &e), APVT_ERR_ARGUMENT);
+  e = good_ephemeris();
   {
     /* Every number of the record: NaN or infinity is refused, except where NaN has a meaning
      * (transmission time and URA unknown, fit interval default), and there infinity is. */

@@ -21,8 +21,11 @@ void *operator new(std::size_t n) {
   if (void *p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void *p) noexcept { std::free(p); }
-void operator delete(void *p, std::size_t) noexcept { std::free(p); }
+// Out of line: GCC 12 pairs an inlined free() with the replaced operator new and warns
+// (-Wmismatched-new-delete), though the two are this file's own matched pair.
+[[gnu::noinline]] static void release(void *p) noexcept { std::free(p); }
+void operator delete(void *p) noexcept { release(p); }
+void operator delete(void *p, std::size_t) noexcept { release(p); }
 
 // The rotation as enu_rotation computed it before: Forward at the geodetic point, its
 // ENU -> ECEF matrix (row-major, columns east, north, up) transposed.

@@ -117,6 +117,15 @@ apvt_status apvt_add_ephemeris(apvt_engine *e, const apvt_ephemeris *in) {
     // included) have no week to belong to.
     const auto in_week = [](double sow_s) { return sow_s >= 0 && sow_s < apvt::kSecondsPerWeek; };
     if (!in_week(in->toe_s) || !in_week(in->toc_s)) return APVT_ERR_ARGUMENT;
+    // Week numbers past 2^16 are no receiver's (GPS counts 1024, 8192 with CNAV; BDS 8192):
+    // bounding them keeps the week arithmetic below from overflowing.
+    constexpr int kMaxWeek = 65535;
+    if (in->week < 0 || in->week > kMaxWeek || in->toc_week < 0 || in->toc_week > kMaxWeek)
+      return APVT_ERR_ARGUMENT;
+    // The transmission time may run a week either side of the week given (RINEX writes it
+    // relative to the toe's week), no further.
+    if (std::isfinite(in->transmit_s) && !(std::fabs(in->transmit_s) < 2.0 * apvt::kSecondsPerWeek))
+      return APVT_ERR_ARGUMENT;
     apvt::Ephemeris eph;
     eph.sat = {sys, in->prn};
     eph.week = in->week;

@@ -402,35 +402,47 @@ apvt_status apvt_config_set(apvt_config *c, const char *key, const char *value) 
 apvt_status apvt_config_load(apvt_config *c, const char *path, char *err, size_t err_len) {
   return apvt::guarded("apvt_config_load", [&]() -> apvt_status {
     if (!c || !path) return APVT_ERR_ARGUMENT;
-    auto fail = [&](apvt_status s, long line, const std::string &msg) {
-      if (err && err_len) std::snprintf(err, err_len, "%s:%ld: %s", path, line, msg.c_str());
-      return s;
-    };
+    std::string why;
     std::ifstream in(path);
-    if (!in) return fail(APVT_ERR_FILE, 0, "cannot open configuration file");
-    std::string line;
-    long n = 0;
-    while (std::getline(in, line)) {
-      ++n;
-      std::string t = trim(line);
-      if (t.empty() || t[0] == '#' || t[0] == ';' || t[0] == '[') continue;
-      const size_t eq = t.find('=');
-      if (eq == std::string::npos) return fail(APVT_ERR_CONFIG, n, "expected key=value");
-      const std::string key = trim(t.substr(0, eq));
-      std::string value = trim(t.substr(eq + 1));
-      const size_t hash = value.find_first_of("#;");
-      if (hash != std::string::npos) value = trim(value.substr(0, hash));
-      apvt_config next = *c;
-      apvt_status s = set_field(&next, key, value.c_str());
-      if (s != APVT_OK) return fail(s, n, "bad key or value '" + key + "=" + value + "'");
-      apvt::EngineConfig checked;
-      std::string why;
-      if (!apvt::engine_config_from(next, checked, why))
-        return fail(APVT_ERR_CONFIG, n, "bad value '" + key + "=" + value + "': " + why);
-      *c = next;
-    }
-    return APVT_OK;
+    apvt_status s = APVT_ERR_FILE;
+    if (in)
+      s = apvt::load_config_stream(*c, in, path, why);
+    else
+      why = std::string(path) + ":0: cannot open configuration file";
+    if (s != APVT_OK && err && err_len) std::snprintf(err, err_len, "%s", why.c_str());
+    return s;
   });
 }
 
 }  // extern "C"
+
+apvt_status apvt::load_config_stream(apvt_config &config, std::istream &in,
+                                     const std::string &name, std::string &err) {
+  apvt_config *c = &config;
+  auto fail = [&](apvt_status s, long line, const std::string &msg) {
+    err = name + ":" + std::to_string(line) + ": " + msg;
+    return s;
+  };
+  std::string line;
+  long n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    std::string t = trim(line);
+    if (t.empty() || t[0] == '#' || t[0] == ';' || t[0] == '[') continue;
+    const size_t eq = t.find('=');
+    if (eq == std::string::npos) return fail(APVT_ERR_CONFIG, n, "expected key=value");
+    const std::string key = trim(t.substr(0, eq));
+    std::string value = trim(t.substr(eq + 1));
+    const size_t hash = value.find_first_of("#;");
+    if (hash != std::string::npos) value = trim(value.substr(0, hash));
+    apvt_config next = *c;
+    apvt_status s = set_field(&next, key, value.c_str());
+    if (s != APVT_OK) return fail(s, n, "bad key or value '" + key + "=" + value + "'");
+    apvt::EngineConfig checked;
+    std::string why;
+    if (!apvt::engine_config_from(next, checked, why))
+      return fail(APVT_ERR_CONFIG, n, "bad value '" + key + "=" + value + "': " + why);
+    *c = next;
+  }
+  return APVT_OK;
+}

@@ -189,6 +189,10 @@ void obs_header_line(const std::string &l, long no, ObsHeader &h, RinexObsState 
     for (Sys s : kAllSys)
       if (s != Sys::GPS) h.obs_types[s] = v;
     if (v.size() >= st.types_expected) st.v2_types_open = false;
+  } else if (lab == "SYS / # / OBS TYPES" && h.version < 3) {
+    // A RINEX 3 record: taken in a version 2 file, it gave some systems fewer codes than the
+    // version 2 epochs carry values (read past the end of the code table, fuzz_rinex_obs).
+    diag.add(st.path, no, "SYS / # / OBS TYPES in a RINEX 2 file, ignored");
   } else if (lab == "SYS / # / OBS TYPES") {
     if (l[0] != ' ') {
       const Sys s = sys_from_letter(l[0]);
@@ -239,12 +243,28 @@ void obs_header_line(const std::string &l, long no, ObsHeader &h, RinexObsState 
 }  // namespace
 
 bool RinexObsReader::open(const std::string &path, Diagnostics &diag) {
+  st_.reset();
+  if (!in_.open(path)) {
+    diag.add(path, 0, "cannot open file");
+    return false;
+  }
+  return start(diag);
+}
+
+bool RinexObsReader::open_text(const std::string &name, std::string text, Diagnostics &diag) {
+  st_.reset();
+  in_.open_text(name, std::move(text));
+  return start(diag);
+}
+
+bool RinexObsReader::start(Diagnostics &diag) {
   st_ = std::make_unique<RinexObsState>();
   header_ = ObsHeader{};
   RinexObsState &st = *st_;
+  const std::string &path = in_.path();
   st.path = path;
   std::string &l = st.line;
-  if (!open_rinex(in_, path, l, header_.version, diag)) return false;
+  if (!start_rinex(in_, l, header_.version, diag)) return false;
   if (l.size() <= 20 || l[20] != 'O') {
     diag.add(path, 1, "not an observation file (type column 21 is not 'O')");
     return false;
