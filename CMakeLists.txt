@@ -14,6 +14,20 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 add_compile_options(-Wall -Wextra)
+# CI builds with -Werror (.ci/run): a new warning fails the build there.
+option(APVT_WERROR "treat compiler warnings as errors" OFF)
+if(APVT_WERROR)
+  add_compile_options(-Werror)
+endif()
+# AddressSanitizer + UndefinedBehaviorSanitizer on everything built here (scripts/sanitize.sh):
+# the first report stops the program, so a test cannot pass over one.
+option(APVT_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(APVT_SANITIZE)
+  set(APVT_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  add_compile_options(${APVT_SANITIZE_FLAGS})
+  add_link_options(${APVT_SANITIZE_FLAGS})
+endif()
 
 # Real data sets used by accuracy tests and benchmarks; never copied into the project.
 set(APVT_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "shared real-data folder")

@@ -142,14 +142,16 @@ struct Answers {
   std::map<int64_t, Clock::time_point> received;
   std::vector<apvt::pvt_t> pvts;
   LogWriter *out = nullptr;
-  void on_pvt(const lcm::ReceiveBuffer *rb, const std::string &channel) {
+  // Static with the answers as context: LCM's member-function subscribe is miscompiled by
+  // GCC 12 under -fsanitize=vptr (see LcmBinding::on_message).
+  static void on_pvt(const lcm::ReceiveBuffer *rb, const std::string &channel, Answers *self) {
     apvt::pvt_t p;
     if (p.decode(rb->data, 0, static_cast<int>(rb->data_size)) < 0) return;
-    received.emplace(p.obs_sequence, Clock::now());
-    pvts.push_back(p);
-    if (out) {
+    self->received.emplace(p.obs_sequence, Clock::now());
+    self->pvts.push_back(p);
+    if (self->out) {
       const uint8_t *d = static_cast<const uint8_t *>(rb->data);
-      out->write(channel, std::vector<uint8_t>(d, d + rb->data_size), rb->recv_utime);
+      self->out->write(channel, std::vector<uint8_t>(d, d + rb->data_size), rb->recv_utime);
     }
   }
 };
@@ -175,7 +177,7 @@ bool replay_live(const std::string &log_path, const apvt_bus::Channels &ch,
   Answers answers;
   answers.out = out;
   PhaseMap phases;
-  lcm::Subscription *sub = lcm.subscribe(ch.pvt, &Answers::on_pvt, &answers);
+  lcm::Subscription *sub = lcm.subscribeFunction(ch.pvt, &Answers::on_pvt, &answers);
   sub->setQueueCapacity(100000);
   std::vector<std::string> feed = {ch.ephemeris, ch.iono, ch.obs, ch.baro};
   for (const std::string &m : metadata_channels(ch)) feed.push_back(m);

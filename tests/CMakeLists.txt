@@ -126,8 +126,9 @@ set_tests_properties(test_gnss_sdr_e2e PROPERTIES LABELS "gnss-sdr;bus;udpm;real
 
 # Installation: a receiver outside the tree builds against the installed libapvt with the
 # CMake package and with pkg-config, shared and static.
+string(JOIN " " APVT_CONSUMER_FLAGS ${APVT_SANITIZE_FLAGS})
 add_test(NAME test_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh
-  ${CMAKE_BINARY_DIR})
+  ${CMAKE_BINARY_DIR} "${APVT_CONSUMER_FLAGS}")
 set_tests_properties(test_install PROPERTIES LABELS "install" TIMEOUT 120)
 
 # Replay (tests/replay): the golden suite, committed input logs replayed through the node and

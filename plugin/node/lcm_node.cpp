@@ -26,7 +26,7 @@ LcmBinding::LcmBinding(lcm::LCM &lcm, Node &node) : lcm_(lcm), node_(node) {
     return;
   }
   for (const std::string &channel : node_.input_channels()) {
-    lcm::Subscription *s = lcm_.subscribe(channel, &LcmBinding::on_message, this);
+    lcm::Subscription *s = lcm_.subscribeFunction(channel, &LcmBinding::on_message, this);
     if (!s) {
       ok_ = false;
       continue;
@@ -41,8 +41,9 @@ LcmBinding::~LcmBinding() {
   for (lcm::Subscription *s : subs_) lcm_.unsubscribe(s);
 }
 
-void LcmBinding::on_message(const lcm::ReceiveBuffer *rb, const std::string &channel) {
-  node_.handle(channel, rb->data, rb->data_size, host_time_us());
+void LcmBinding::on_message(const lcm::ReceiveBuffer *rb, const std::string &channel,
+                            LcmBinding *self) {
+  self->node_.handle(channel, rb->data, rb->data_size, host_time_us());
 }
 
 int run_node(lcm::LCM &lcm, Node &node, int stop_fd) {

@@ -34,7 +34,12 @@ class LcmBinding {
   bool ok() const { return ok_; }
 
  private:
-  void on_message(const lcm::ReceiveBuffer *rb, const std::string &channel);
+  // A plain function with the binding as context, not LCM's member-function subscribe: GCC 12
+  // with -fsanitize=vptr miscompiles the call through a pointer to member that LCM's header
+  // makes in that case (the check reads a register set only when the member is virtual), and
+  // the sanitizer build crashed on the first message (docs/SANITIZERS.md).
+  static void on_message(const lcm::ReceiveBuffer *rb, const std::string &channel,
+                         LcmBinding *self);
   lcm::LCM &lcm_;
   Node &node_;
   std::vector<lcm::Subscription *> subs_;

@@ -86,6 +86,11 @@ struct Handler {
     }
     ++solutions;
   }
+  // What LCM calls, with the handler as context: its member-function subscribe is miscompiled
+  // by GCC 12 under -fsanitize=vptr (see apvt_bus::LcmBinding::on_message).
+  static void dispatch(const lcm::ReceiveBuffer *rb, const std::string &channel, Handler *self) {
+    self->on_pvt(rb, channel);
+  }
 };
 
 }  // namespace
@@ -156,7 +161,7 @@ int main(int argc, char **argv) {
   }
   auto lcm = apvt_sensors::open_lcm("apvt-nmea", url);
   if (!lcm) return 1;
-  lcm->subscribe(bus.channels.pvt, &Handler::on_pvt, &h);
+  lcm->subscribeFunction(bus.channels.pvt, &Handler::dispatch, &h);
 
   if (pipe(g_stop_pipe) != 0) return 1;
   struct sigaction sa;

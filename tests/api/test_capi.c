@@ -401,6 +401,7 @@ static void solve_real_epochs(void **state) {
     print_message("surface met moved the height by %.3f m\n", s1.height_m - s0.height_m);
   }
   free(fx.eph);
+  free(fx.known);
   free(fx.epochs);
   free(fx.refs);
 }

@@ -13,19 +13,23 @@
 
 namespace bus_test {
 
-/// Collects what the node publishes.
+/// Collects what the node publishes. Handlers are plain functions with the collector as
+/// context: LCM's member-function subscribe is miscompiled by GCC 12 under -fsanitize=vptr
+/// (see apvt_bus::LcmBinding::on_message).
 struct Collector {
   std::vector<apvt::pvt_t> pvts;
   std::vector<apvt::status_t> statuses;
-  void on_pvt(const lcm::ReceiveBuffer *, const std::string &, const apvt::pvt_t *m) {
-    pvts.push_back(*m);
+  static void on_pvt(const lcm::ReceiveBuffer *, const std::string &, const apvt::pvt_t *m,
+                     Collector *self) {
+    self->pvts.push_back(*m);
   }
-  void on_status(const lcm::ReceiveBuffer *, const std::string &, const apvt::status_t *m) {
-    statuses.push_back(*m);
+  static void on_status(const lcm::ReceiveBuffer *, const std::string &,
+                        const apvt::status_t *m, Collector *self) {
+    self->statuses.push_back(*m);
   }
   void subscribe(lcm::LCM &lcm, const std::string &pvt, const std::string &status) {
-    lcm.subscribe(pvt, &Collector::on_pvt, this)->setQueueCapacity(1000000);
-    lcm.subscribe(status, &Collector::on_status, this)->setQueueCapacity(1000);
+    lcm.subscribeFunction(pvt, &Collector::on_pvt, this)->setQueueCapacity(1000000);
+    lcm.subscribeFunction(status, &Collector::on_status, this)->setQueueCapacity(1000);
   }
 };
 
