@@ -25,7 +25,10 @@ option(APVT_SANITIZE "build with -fsanitize=address,undefined" OFF)
 if(APVT_SANITIZE)
   set(APVT_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
     -fno-sanitize-recover=all)
-  add_compile_options(${APVT_SANITIZE_FLAGS})
+  # -O1 and line tables only (these come after the build type's -O2 -g, so they win): the
+  # instrumented Eigen code builds three times faster than at -O2 -g (filter.cpp: 57 s of CPU
+  # instead of 188 s) and the reports still name file and line.
+  add_compile_options(${APVT_SANITIZE_FLAGS} -O1 -g1)
   add_link_options(${APVT_SANITIZE_FLAGS})
 endif()
 

@@ -62,13 +62,32 @@ lcm_prefix() {
   "$APVT_VENV/bin/python" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])"
 }
 
+# APVT_WERROR=1 (.ci/run) makes every compiler warning an error; APVT_SANITIZE=1
+# (scripts/sanitize.sh) builds with AddressSanitizer + UBSan. A build folder configured with
+# other values is configured again.
+cmake_options() {
+  local werror=OFF sanitize=OFF
+  [ "${APVT_WERROR:-0}" = 1 ] && werror=ON
+  [ "${APVT_SANITIZE:-0}" = 1 ] && sanitize=ON
+  echo "-DAPVT_WERROR=$werror" "-DAPVT_SANITIZE=$sanitize"
+}
+
+configured_with() {
+  local o
+  for o in "$@"; do
+    o="${o#-D}"
+    grep -qx "${o%%=*}:BOOL=${o#*=}" "$APVT_BUILD/CMakeCache.txt" 2>/dev/null || return 1
+  done
+}
+
 configure_and_build() {
-  local prefix
+  local prefix options
   prefix="$(lcm_prefix)"
-  if [ ! -f "$APVT_BUILD/build.ninja" ]; then
-    log "configuring $APVT_BUILD"
+  read -r -a options <<<"$(cmake_options)"
+  if [ ! -f "$APVT_BUILD/build.ninja" ] || ! configured_with "${options[@]}"; then
+    log "configuring $APVT_BUILD (${options[*]})"
     cmake -S "$APVT_ROOT" -B "$APVT_BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-      -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+      -DCMAKE_PREFIX_PATH="$prefix" "${options[@]}" >/dev/null
   fi
   log "building"
   cmake --build "$APVT_BUILD" -- -j"$(nproc)" | grep -Ev '^\[[0-9]+/[0-9]+\]' || true
