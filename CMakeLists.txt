@@ -14,6 +14,23 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 add_compile_options(-Wall -Wextra)
+# CI builds with -Werror (.ci/run): a new warning fails the build there.
+option(APVT_WERROR "treat compiler warnings as errors" OFF)
+if(APVT_WERROR)
+  add_compile_options(-Werror)
+endif()
+# AddressSanitizer + UndefinedBehaviorSanitizer on everything built here (scripts/sanitize.sh):
+# the first report stops the program, so a test cannot pass over one.
+option(APVT_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(APVT_SANITIZE)
+  set(APVT_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  # -O1 and line tables only (these come after the build type's -O2 -g, so they win): the
+  # instrumented Eigen code builds three times faster than at -O2 -g (filter.cpp: 57 s of CPU
+  # instead of 188 s) and the reports still name file and line.
+  add_compile_options(${APVT_SANITIZE_FLAGS} -O1 -g1)
+  add_link_options(${APVT_SANITIZE_FLAGS})
+endif()
 
 # Fuzzing (tests/fuzz, scripts/fuzz.sh): every library instrumented for libFuzzer's coverage
 # and checked by ASan and UBSan, a finding stopping the run (no recovery).
