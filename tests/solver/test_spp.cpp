@@ -191,6 +191,27 @@ static void test_mirror_prior_radius(void **) {
   assert_true(std::isnan(mirror_prior_radius_m(c, 2.0, 12000.0)));
 }
 
+// P(chi'^2(1, lambda) <= x) in closed form: |Z + sqrt(lambda)| <= sqrt(x).
+static double ncx2_cdf_1dof(double lambda, double x) {
+  const auto phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+  return phi(std::sqrt(x) - std::sqrt(lambda)) - phi(-std::sqrt(x) - std::sqrt(lambda));
+}
+
+static void test_detectable_lambda_remembers_by_arguments(void **) {
+  // The search is remembered per dof: a threshold or missed-detection probability that
+  // changes must still give that argument's own root, whatever came before it.
+  const struct {
+    double x, p_md;
+  } calls[] = {{3.841, 0.1}, {6.635, 0.1}, {3.841, 1e-3}, {3.841, 0.1}, {6.635, 1e-3}};
+  double first = 0;
+  for (const auto &c : calls) {
+    const double lambda = apvt::detectable_lambda(1, c.x, c.p_md);
+    assert_near(ncx2_cdf_1dof(lambda, c.x), c.p_md, 1e-6 * c.p_md + 1e-9);
+    if (&c == &calls[0]) first = lambda;
+  }
+  assert_true(apvt::detectable_lambda(1, 3.841, 0.1) == first);
+}
+
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_recovers_truth),         cmocka_unit_test(test_excludes_single_fault),
@@ -198,6 +219,7 @@ int main() {
       cmocka_unit_test(test_engine_order_and_seed),
       cmocka_unit_test(test_non_finite_satellite_is_dropped),
       cmocka_unit_test(test_engine_seeds_from_trusted_only),
-      cmocka_unit_test(test_mirror_prior_radius)};
+      cmocka_unit_test(test_mirror_prior_radius),
+      cmocka_unit_test(test_detectable_lambda_remembers_by_arguments)};
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "gnss/corrections.hpp"
 #include "gnss/geodesy.hpp"
@@ -105,7 +106,24 @@ double noncentral_chi2_cdf(int dof, double lambda, double x) {
 
 // The noncentrality a single fault must give the residual statistic to be detected by the test
 // at threshold x with probability 1 - p_md (RAIM's "p_bias" is its square root).
+double detectable_lambda_search(int dof, double x, double p_md);
+
 double detectable_lambda(int dof, double x, double p_md) {
+  // Called for every fix with the cached chi-square threshold of its dof and the run's one
+  // p_md, and each search costs thousands of incomplete gamma functions (80 % of a day's run):
+  // remembered per dof and thread, recomputed when x or p_md differ.
+  struct Entry {
+    double x = kNaN, p_md = kNaN, lambda = kNaN;
+  };
+  thread_local std::vector<Entry> cache;
+  if (dof < 0 || dof >= 256) return detectable_lambda_search(dof, x, p_md);
+  if (static_cast<size_t>(dof) >= cache.size()) cache.resize(static_cast<size_t>(dof) + 1);
+  Entry &e = cache[static_cast<size_t>(dof)];
+  if (!(e.x == x && e.p_md == p_md)) e = {x, p_md, detectable_lambda_search(dof, x, p_md)};
+  return e.lambda;
+}
+
+double detectable_lambda_search(int dof, double x, double p_md) {
   double lo = 0, hi = 1.0;
   while (noncentral_chi2_cdf(dof, hi, x) > p_md && hi < 1e6) hi *= 2;
   for (int it = 0; it < 60; ++it) {
