@@ -85,8 +85,28 @@ static void test_store_cap_per_satellite(void **) {
   assert_int_equal(sel->iode, 0);
 }
 
+static void test_offline_store_keeps_everything(void **) {
+  // A store loaded from a multi-day file before any epoch is solved (apvt-solve, the
+  // simulator's generated nav): every record stays, the first day's included (the cap once
+  // dropped the oldest here, and a 72-h simulation had no ephemeris for its start).
+  EphemerisStore store;
+  const Scenario base = make(false);
+  const Ephemeris e0 = *base.nav.ephemerides.select(base.epoch.sats[0].sat, kT);
+  for (int k = 0; k < 96; ++k) {  // hourly records over four days (BDS broadcasts hourly)
+    Ephemeris e = e0;
+    e.iode = k;
+    e.toe = e.toc = e0.toe + 3600.0 * k;
+    assert_null(store.add(e));
+  }
+  assert_int_equal(store.size(), 96);
+  const Ephemeris *sel = store.select(e0.sat, kT);
+  assert_non_null(sel);
+  assert_int_equal(sel->iode, 0);
+}
+
 int main() {
   const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_offline_store_keeps_everything),
       cmocka_unit_test(test_state_bounded_over_weeks),
       cmocka_unit_test(test_store_cap_per_satellite),
   };

@@ -346,8 +346,9 @@ const char *EphemerisStore::add(const Ephemeris &eph) {
   v.insert(pos, eph);
   double &mv = max_validity_s_[eph.sat];
   mv = std::max(mv, validity_s(eph));
-  if (v.size() > kMaxPerSatellite) {
-    // Farthest from now (the last epoch asked; before any, the newest toe): the least likely
+  if (have_now_ && v.size() > kMaxPerSatellite) {
+    // Only a store asked in time order (a live one) is capped: an offline store holds its
+    // whole file, days of it, before the first epoch. Farthest from now (the last epoch asked; before any, the newest toe): the least likely
     // to be selected.
     const GpsTime ref = have_now_ ? now_ : v.back().toe;
     const auto far = std::max_element(v.begin(), v.end(), [&](const Ephemeris &a,

@@ -71,10 +71,10 @@ class EphemerisStore {
   /// t on can select (t - toe beyond its validity), so a node running for months keeps only
   /// the records of the hours around now. Offline stores holding a whole file never call it.
   void forget_before(const GpsTime &t);
-  /// At most this many records per satellite: a decoder sending ever new records with future
-  /// reference times cannot grow the store without bound (in normal life a satellite has 2-4
-  /// records within a validity window). The one farthest from the last forget_before() time
-  /// goes first.
+  /// At most this many records per satellite once forget_before() has been called (a live
+  /// store): a decoder sending ever new records with future reference times cannot grow it
+  /// without bound (in normal life a satellite has 2-4 records within a validity window). The
+  /// one farthest from the last forget_before() time goes first. Offline stores are not capped.
   static constexpr size_t kMaxPerSatellite = 32;
 
  private:
