@@ -1,5 +1,6 @@
 #include "experiment/solution_csv.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +23,30 @@ std::string num(double v, int prec) {
   char b[48];
   std::snprintf(b, sizeof b, "%.*f", prec, v);
   return b;
+}
+
+// Appends v with `prec` decimals (nothing when not finite), then a comma. std::to_chars is
+// specified to give printf's "%.*f" text exactly, without printf's locale and format parsing
+// (a tenth of a whole-day run went to snprintf here).
+void add_num(std::string &o, double v, int prec) {
+  if (std::isfinite(v)) {
+    char b[352];  // DBL_MAX in fixed notation has 309 digits, plus sign, point and decimals
+    const auto r = std::to_chars(b, b + sizeof b, v, std::chars_format::fixed, prec);
+    o.append(b, r.ptr);
+  }
+  o += ',';
+}
+
+void add_int(std::string &o, long v) {
+  char b[24];
+  const auto r = std::to_chars(b, b + sizeof b, v);
+  o.append(b, r.ptr);
+  o += ',';
+}
+
+void add_text(std::string &o, const char *v) {
+  o += v;
+  o += ',';
 }
 
 }  // namespace
@@ -65,46 +90,60 @@ Record record_of(const Solution &sol, Phase phase, int window) {
     r.clock_drift_mps = sol.clock_drift_mps;
   }
   for (const SatUse &u : sol.sats)
-    if (u.used) r.sats += (r.sats.empty() ? "" : " ") + sat_name(u.sat);
+    if (u.used) {
+      if (!r.sats.empty()) r.sats += ' ';
+      r.sats += sat_name(u.sat);
+    }
   return r;
 }
 
 std::string format_row(const Record &r) {
-  char head[64];
-  std::snprintf(head, sizeof head, "%d,%.3f,", r.time.week, r.time.tow_s);
-  std::string o = head;
-  const auto add = [&](const std::string &v) { o += v + ","; };
-  add(num(r.position_m.x(), 4));
-  add(num(r.position_m.y(), 4));
-  add(num(r.position_m.z(), 4));
-  add(num(r.lat_deg, 9));
-  add(num(r.lon_deg, 9));
-  add(num(r.height_m, 4));
-  add(num(r.clock_bias_m, 4));
-  add(mode_name(r.mode));
-  add(std::to_string(r.n_sats));
-  add(num(r.dop.pdop, 3));
-  add(num(r.dop.hdop, 3));
-  add(num(r.dop.vdop, 3));
-  add(std::to_string(r.flags));
-  add(num(r.dop.gdop, 3));
-  add(num(r.dop.tdop, 3));
-  add(num(r.isb_m, 4));
-  add(num(r.chi2, 3));
-  add(std::to_string(r.dof));
-  add(num(r.hpl_m, 3));
-  add(num(r.vpl_m, 3));
-  add(r.valid ? "1" : "0");
-  add(num(r.clock_age_s, 1));
-  add(num(r.baro_age_s, 1));
-  add(num(r.baro_height_m, 3));
-  add(phase_name(r.phase));
-  add(r.window >= 0 ? std::to_string(r.window) : "");
-  add(r.sats);
-  add(num(r.velocity_mps.x(), 4));
-  add(num(r.velocity_mps.y(), 4));
-  add(num(r.velocity_mps.z(), 4));
-  o += num(r.clock_drift_mps, 4);
+  std::string o;
+  o.reserve(256 + r.sats.size());
+  add_int(o, r.time.week);
+  if (std::isfinite(r.time.tow_s)) {
+    add_num(o, r.time.tow_s, 3);
+  } else {  // never in a solution; written as before ("nan")
+    char b[16];
+    std::snprintf(b, sizeof b, "%.3f,", r.time.tow_s);
+    o += b;
+  }
+  add_num(o, r.position_m.x(), 4);
+  add_num(o, r.position_m.y(), 4);
+  add_num(o, r.position_m.z(), 4);
+  add_num(o, r.lat_deg, 9);
+  add_num(o, r.lon_deg, 9);
+  add_num(o, r.height_m, 4);
+  add_num(o, r.clock_bias_m, 4);
+  add_text(o, mode_name(r.mode));
+  add_int(o, r.n_sats);
+  add_num(o, r.dop.pdop, 3);
+  add_num(o, r.dop.hdop, 3);
+  add_num(o, r.dop.vdop, 3);
+  add_int(o, r.flags);
+  add_num(o, r.dop.gdop, 3);
+  add_num(o, r.dop.tdop, 3);
+  add_num(o, r.isb_m, 4);
+  add_num(o, r.chi2, 3);
+  add_int(o, r.dof);
+  add_num(o, r.hpl_m, 3);
+  add_num(o, r.vpl_m, 3);
+  add_text(o, r.valid ? "1" : "0");
+  add_num(o, r.clock_age_s, 1);
+  add_num(o, r.baro_age_s, 1);
+  add_num(o, r.baro_height_m, 3);
+  add_text(o, phase_name(r.phase));
+  if (r.window >= 0)
+    add_int(o, r.window);
+  else
+    o += ',';
+  o += r.sats;
+  o += ',';
+  add_num(o, r.velocity_mps.x(), 4);
+  add_num(o, r.velocity_mps.y(), 4);
+  add_num(o, r.velocity_mps.z(), 4);
+  add_num(o, r.clock_drift_mps, 4);
+  o.pop_back();  // the last column has no comma after it
   return o;
 }
 

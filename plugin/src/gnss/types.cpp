@@ -33,6 +33,9 @@ char sys_letter(Sys s) {
 }
 
 std::string sat_name(const SatId &s) {
+  if (s.prn >= 0 && s.prn <= 99)  // every real PRN: without snprintf, called per used satellite
+    return {sys_letter(s.sys), static_cast<char>('0' + s.prn / 10),
+            static_cast<char>('0' + s.prn % 10)};
   char buf[8];
   std::snprintf(buf, sizeof buf, "%c%02d", sys_letter(s.sys), s.prn);
   return buf;
