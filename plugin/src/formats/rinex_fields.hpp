@@ -114,9 +114,34 @@ inline bool is_digit(char c) {
   return c >= '0' && c <= '9';
 }
 
+/// An F14.3 field as writers lay it out (blanks, optional '-', digits, the point in column 11,
+/// three decimals) read by hand: the integer of its digits over 1000 is one correctly rounded
+/// division of two exact doubles (at most 13 digits), so the same double from_chars gives.
+/// Anything else goes through parse_double. Obs files are nothing but such fields.
+inline Num parse_f14_3(const std::string &s, size_t pos, double &v) {
+  if (pos + 14 > s.size()) return parse_double(s, pos, 14, v);
+  const char *p = s.data() + pos;
+  if (p[10] != '.' || !is_digit(p[11]) || !is_digit(p[12]) || !is_digit(p[13]))
+    return parse_double(s, pos, 14, v);
+  int i = 0;
+  while (i < 10 && p[i] == ' ') ++i;
+  const bool negative = i < 10 && p[i] == '-';
+  if (negative) ++i;
+  if (i == 10) return parse_double(s, pos, 14, v);  // no integer digit: ".125", "-.125"
+  int64_t n = 0;
+  for (; i < 10; ++i) {
+    if (!is_digit(p[i])) return parse_double(s, pos, 14, v);
+    n = n * 10 + (p[i] - '0');
+  }
+  n = n * 1000 + (p[11] - '0') * 100 + (p[12] - '0') * 10 + (p[13] - '0');
+  v = static_cast<double>(n) / 1000.0;
+  if (negative) v = -v;  // "-0.000" is -0, as from_chars reads it
+  return Num::Ok;
+}
+
 /// One observation field: F14.3 value, then LLI and SSI digits (blank = 0).
 inline bool parse_obs_field(const std::string &l, size_t pos, ObsValue &ov) {
-  const Num n = parse_double(l, pos, 14, ov.value);
+  const Num n = parse_f14_3(l, pos, ov.value);
   if (n == Num::Bad) return false;
   if (n == Num::Blank) ov.value = kNaN;
   ov.lli = ov.ssi = 0;
