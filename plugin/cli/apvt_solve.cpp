@@ -202,6 +202,12 @@ int main(int argc, char **argv) {
     return 1;
   }
 
+  // The engine looks at the selected systems only: the reader need not parse the others.
+  std::vector<Sys> systems;
+  if (cfg.use_gps) systems.push_back(Sys::GPS);
+  if (cfg.use_bds) systems.push_back(Sys::BDS);
+  obs.keep_systems(systems);
+
   Engine engine(engine_cfg);
   std::vector<NavData> navs(args.navs.size());
   for (size_t i = 0; i < args.navs.size(); ++i) {

@@ -5,7 +5,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "cmocka_wrap.hpp"
 #include "formats/rinex_met.hpp"
@@ -531,6 +534,110 @@ static void test_obs2_with_rinex3_types_record(void **) {
   assert_near(e.sats[1].get("C1C"), 20700001.623, 1e-6);
 }
 
+// Observation values are read by hand when laid out as F14.3: every value must still be the
+// double that correct decimal rounding gives (strtod here), whatever its sign and size.
+static void test_obs_values_exact(void **) {
+  std::string text =
+      "     3.04           OBSERVATION DATA    G (GPS)             RINEX VERSION / TYPE\n"
+      "G    4 C1C L1C D1C S1C                                      SYS / # / OBS TYPES\n"
+      "                                                            END OF HEADER\n";
+  std::vector<std::string> fields;
+  const char *fixed[] = {"        -0.000", "          .125", "         -.500", "  -1234567.891",
+                         "9999999999.999", "   +123456.789", "         0.001", " 123456789.0  "};
+  for (const char *f : fixed) fields.push_back(f);
+  unsigned seed = 7;
+  for (int i = 0; i < 4000; ++i) {
+    seed = seed * 1103515245u + 12345u;
+    const double mag = std::pow(10.0, (seed >> 8) % 9) * ((seed >> 4) % 1000) / 997.0;  // < 1e9: F14.3
+    char b[32];
+    std::snprintf(b, sizeof b, "%14.3f", (seed & 1) ? -mag : mag);
+    fields.push_back(b);
+  }
+  while (fields.size() % 4) fields.push_back("     12345.678");
+  for (size_t e = 0; e < fields.size() / 4; ++e) {
+    char head[64];
+    std::snprintf(head, sizeof head, "> 2020 06 25 00 %02zu %10.7f  0  1\n", e / 60 % 60,
+                  static_cast<double>(e % 60));
+    text += head;
+    text += "G01";
+    for (int k = 0; k < 4; ++k) text += fields[4 * e + k] + "  ";
+    text += "\n";
+  }
+  Diagnostics diag;
+  RinexObsReader r;
+  assert_true(r.open_text("values.rnx", text, diag));
+  ObsEpoch ep;
+  size_t at = 0;
+  while (r.next(ep, diag)) {
+    assert_int_equal(ep.sats.size(), 1);
+    for (const ObsValue &v : ep.sats[0].values) {
+      const double want = std::strtod(fields[at].c_str(), nullptr);
+      if (std::memcmp(&want, &v.value, sizeof want) != 0)
+        fail_msg("field '%s': read %.17g, want %.17g", fields[at].c_str(), v.value, want);
+      ++at;
+    }
+  }
+  print_diags(diag);
+  assert_int_equal(diag.entries.size(), 0);
+  assert_int_equal(at, fields.size());
+}
+
+// keep_systems: the other systems' satellites are not delivered, nor their lines checked.
+static void test_obs_keep_systems(void **) {
+  const std::string v3 =
+      "     3.04           OBSERVATION DATA    M (MIXED)           RINEX VERSION / TYPE\n"
+      "G    1 C1C                                                  SYS / # / OBS TYPES\n"
+      "C    1 C2I                                                  SYS / # / OBS TYPES\n"
+      "E    1 C1C                                                  SYS / # / OBS TYPES\n"
+      "                                                            END OF HEADER\n"
+      "> 2020 06 25 00 00  0.0000000  0  3\n"
+      "G01  20100000.123\n"
+      "E11  2010000x.123\n"
+      "C05  38100000.456\n";
+  Diagnostics diag;
+  RinexObsReader r;
+  assert_true(r.open_text("mixed3.rnx", v3, diag));
+  r.keep_systems({Sys::BDS});
+  ObsEpoch ep;
+  assert_true(r.next(ep, diag));
+  assert_int_equal(ep.sats.size(), 1);
+  assert_true(ep.sats[0].sat.sys == Sys::BDS);
+  assert_near(ep.sats[0].get("C2I"), 38100000.456, 1e-6);
+  assert_int_equal(diag.entries.size(), 0);
+  // Every system (the default): the damaged Galileo line is reported and skipped.
+  RinexObsReader all;
+  assert_true(all.open_text("mixed3.rnx", v3, diag));
+  assert_true(all.next(ep, diag));
+  assert_int_equal(ep.sats.size(), 2);
+  assert_int_equal(diag.skipped_records, 1);
+
+  const std::string v2 =
+      "     2.11           OBSERVATION DATA    M (MIXED)           RINEX VERSION / TYPE\n"
+      "     2    C1    L1                                          # / TYPES OF OBSERV\n"
+      "  2015     3    14     0     0    0.0000000     GPS         TIME OF FIRST OBS\n"
+      "                                                            END OF HEADER\n"
+      " 15  3 14  0  0  0.0000000  0  3G01R02G03\n"
+      "  20100000.123   105525003.000 7\n"
+      "  20700001.623   108675003.000 7\n"
+      "  2080000x.623   108675003.000 7\n"
+      " 15  3 14  0  0 30.0000000  0  1R02\n"
+      "  20700002.623   108675004.000 7\n";
+  Diagnostics d2;
+  RinexObsReader r2;
+  assert_true(r2.open_text("mixed2.obs", v2, d2));
+  r2.keep_systems({Sys::GLO});
+  assert_true(r2.next(ep, d2));
+  assert_int_equal(ep.sats.size(), 1);
+  assert_true(ep.sats[0].sat.sys == Sys::GLO);
+  assert_near(ep.sats[0].get("C1C"), 20700001.623, 1e-6);
+  assert_true(r2.next(ep, d2));
+  assert_int_equal(ep.sats.size(), 1);
+  assert_near(ep.sats[0].get("C1C"), 20700002.623, 1e-6);
+  assert_false(r2.next(ep, d2));
+  print_diags(d2);
+  assert_int_equal(d2.entries.size(), 0);
+}
+
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_line_reader_long_lines_and_crlf),
@@ -547,6 +654,8 @@ int main() {
       cmocka_unit_test(test_met3),
       cmocka_unit_test(test_choose_klobuchar),
       cmocka_unit_test(test_obs2_with_rinex3_types_record),
+      cmocka_unit_test(test_obs_values_exact),
+      cmocka_unit_test(test_obs_keep_systems),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

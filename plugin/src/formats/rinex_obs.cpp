@@ -56,7 +56,9 @@ bool plausible_v2_epoch(const std::string &l) {
 
 }  // namespace
 
-RinexObsReader::RinexObsReader() = default;
+RinexObsReader::RinexObsReader() {
+  keep_.fill(true);
+}
 RinexObsReader::~RinexObsReader() = default;
 
 namespace {
@@ -451,10 +453,15 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
     bool truncated = false;
     for (const SatId &sat : st.sats) {
       const size_t si = sys_index(sat.sys);
-      if (epoch.sats.size() <= n) epoch.sats.emplace_back();
-      SatObs &so = epoch.sats[n];
-      so.sat = sat;
-      so.values.resize(nobs);
+      const bool keep = keep_[si];
+      if (keep && epoch.sats.size() <= n) epoch.sats.emplace_back();
+      // A satellite not kept still has its lines consumed (and the epoch's end checked).
+      SatObs scratch;
+      SatObs &so = keep ? epoch.sats[n] : scratch;
+      if (keep) {
+        so.sat = sat;
+        so.values.resize(nobs);
+      }
       long bad_no = 0;
       for (size_t k = 0; k < lines_per_sat; ++k) {
         long dno;
@@ -469,7 +476,7 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
           truncated = true;
           break;
         }
-        if (bad_no) continue;  // keep consuming this satellite's lines
+        if (bad_no || !keep) continue;  // keep consuming this satellite's lines
         for (size_t j = 0; j < 5 && 5 * k + j < nobs; ++j) {
           const size_t idx = 5 * k + j;
           ObsValue &ov = so.values[idx];
@@ -483,6 +490,7 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
         if (!bad_no && data.size() > 80 && !blank_range(data, 80, data.size() - 80)) bad_no = dno;
       }
       if (truncated) break;
+      if (!keep) continue;
       if (bad_no) {
         diag.add(st.path, bad_no, "malformed observation of " + sat_name(sat) + ", skipped");
         ++diag.skipped_records;
@@ -582,6 +590,7 @@ bool RinexObsReader::next_v3(ObsEpoch &epoch, Diagnostics &diag) {
         continue;
       }
       const size_t si = sys_index(sat.sys);
+      if (!keep_[si]) continue;
       const auto &codes = st.codes[si];
       if (codes.empty()) {
         diag.add(st.path, dno, "system of " + sat_name(sat) + " not in header, skipped");

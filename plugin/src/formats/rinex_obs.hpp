@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <map>
 #include <memory>
 #include <string>
@@ -42,6 +43,13 @@ class RinexObsReader {
   /// The same for a file's content in memory, named `name` in messages.
   bool open_text(const std::string &name, std::string text, Diagnostics &diag);
   const ObsHeader &header() const { return header_; }
+  /// Delivers only satellites of `systems` from now on (default: every system). The lines
+  /// of the others are passed over unparsed, and so unchecked: a solution that uses GPS alone
+  /// need not pay for reading (or hear about) a mixed file's other systems.
+  void keep_systems(const std::vector<Sys> &systems) {
+    keep_.fill(false);
+    for (Sys s : systems) keep_[static_cast<size_t>(s)] = true;
+  }
   /// Next observation epoch (flags 0 and 1 only; event records are skipped, bad records are
   /// reported and skipped). False at end of file.
   bool next(ObsEpoch &epoch, Diagnostics &diag);
@@ -53,6 +61,7 @@ class RinexObsReader {
   LineReader in_;
   ObsHeader header_;
   std::unique_ptr<RinexObsState> st_;
+  std::array<bool, static_cast<size_t>(Sys::Unknown) + 1> keep_;
 };
 
 /// Time tag of the last epoch of an observation file, for plans that need the data's span
