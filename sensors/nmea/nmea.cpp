@@ -51,15 +51,11 @@ struct Utc {
 };
 
 Utc utc_of(const apvt::pvt_t &p) {
-  const apvt::GpsTime gps{p.gps_week, p.gps_tow_s};
-  const apvt::GpsTime t = gps - apvt::gps_minus_utc_s(gps);
-  apvt::CivilTime c = apvt::civil_from_gps(t);
-  // Centiseconds, carried upwards so that 59.996 s is never written as 60.00.
-  long long cs = std::llround(c.second * 100.0);
-  if (cs >= 6000) {
-    c = apvt::civil_from_gps(t + (6000 - c.second * 100.0) / 100.0);
-    cs = std::llround(c.second * 100.0);
-  }
+  // Centiseconds first, on the GPS time line (an integer number of seconds from UTC), so that
+  // 59.996 s is never written as 60.00 and the inserted second 23:59:60 still can be.
+  const apvt::GpsTime gps{p.gps_week, std::round(p.gps_tow_s * 100.0) / 100.0};
+  const apvt::CivilTime c = apvt::utc_from_gps(gps);
+  const long long cs = std::llround(c.second * 100.0);
   char tb[48], db[16];
   std::snprintf(tb, sizeof tb, "%02d%02d%02lld.%02lld", c.hour, c.minute, cs / 100, cs % 100);
   std::snprintf(db, sizeof db, "%02d%02d%02d", c.day, c.month, c.year % 100);

@@ -14,7 +14,8 @@
 //   latitude, longitude and height, from the solution's covariance.
 // - ZDA: UTC time and date, whether or not the fix is to be trusted.
 // - GSV: every satellite in view (pvt_t.view) with elevation, azimuth and C/N0.
-// Times are UTC (GPS time minus the leap seconds of gnss/time). The altitude field holds the
+// Times are UTC (GPS time minus the leap seconds of gnss/time's table, looked up at each
+// solution's time, so a run through a leap second writes 23:59:60). The altitude field holds the
 // ellipsoidal height and the geoid separation is written as 0 (no geoid model ships with
 // Debian's GeographicLib; GNSS-SDR does the same), so altitude + separation is the WGS-84
 // height a consumer expects.

@@ -251,13 +251,48 @@ void utc_rounding(void **) {
   assert_string_equal(fields(apvt_nmea::sentences(p)[1])[9].c_str(), "050924");
 }
 
+// A run through the leap second at the end of 2016, one solution a second and a last one at
+// 10 Hz: UTC counts 23:59:59, 23:59:60, 00:00:00 on the right dates (GPS - UTC is 17 s up to
+// and during the inserted second, 18 s after it), never a second twice or none.
+void utc_across_the_2016_leap_second(void **) {
+  apvt::pvt_t p = usno_fix();
+  p.gps_week = 1929;                // 2016-12-31 is the Saturday of week 1929
+  const double sat = 6 * 86400.0;  // Saturday 00:00 GPST
+  struct {
+    double tow_s;
+    const char *time, *date, *zda_day, *zda_year;
+  } cases[] = {
+      {sat + 86400.0 - 1.0, "235942.00", "311216", "31", "2016"},   // GPST 23:59:59
+      {sat + 86400.0 + 0.0, "235943.00", "311216", "31", "2016"},   // GPST 00:00:00 (week 1930)
+      {sat + 86400.0 + 16.0, "235959.00", "311216", "31", "2016"},  // GPST 00:00:16
+      {sat + 86400.0 + 17.0, "235960.00", "311216", "31", "2016"},  // the inserted second
+      {sat + 86400.0 + 17.9, "235960.90", "311216", "31", "2016"},
+      {sat + 86400.0 + 17.996, "000000.00", "010117", "01", "2017"},  // rounds to 00:00:00
+      {sat + 86400.0 + 18.0, "000000.00", "010117", "01", "2017"},
+      {sat + 86400.0 + 18.1, "000000.10", "010117", "01", "2017"},
+  };
+  for (const auto &k : cases) {
+    apvt::pvt_t q = p;
+    q.gps_week = k.tow_s >= 604800.0 ? 1930 : 1929;
+    q.gps_tow_s = k.tow_s >= 604800.0 ? k.tow_s - 604800.0 : k.tow_s;
+    const std::vector<std::string> s = apvt_nmea::sentences(q);
+    const std::vector<std::string> rmc = fields(s[1]);
+    const std::vector<std::string> zda = fields(s[4]);
+    assert_string_equal(rmc[1].c_str(), k.time);
+    assert_string_equal(rmc[9].c_str(), k.date);
+    assert_string_equal(zda[1].c_str(), k.time);
+    assert_string_equal(zda[2].c_str(), k.zda_day);
+    assert_string_equal(zda[4].c_str(), k.zda_year);
+  }
+}
+
 }  // namespace
 
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(known_checksum),      cmocka_unit_test(full_fix),
       cmocka_unit_test(modes_and_integrity), cmocka_unit_test(systems_and_paging),
-      cmocka_unit_test(utc_rounding),
+      cmocka_unit_test(utc_rounding),        cmocka_unit_test(utc_across_the_2016_leap_second),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -78,16 +78,41 @@ GpsTime nearest_week(double sow_s, const GpsTime &ref) {
   return t;
 }
 
+namespace {
+
+// IERS Bulletin C: the months at whose start (UTC 00:00:00) a leap second had been inserted.
+const struct LeapStep {
+  int y, m;
+} kLeapSteps[] = {{1981, 7}, {1982, 7}, {1983, 7}, {1985, 7}, {1988, 1}, {1990, 1},
+                  {1991, 1}, {1992, 7}, {1993, 7}, {1994, 7}, {1996, 1}, {1997, 7},
+                  {1999, 1}, {2006, 1}, {2009, 1}, {2012, 7}, {2015, 7}, {2017, 1}};
+
+}  // namespace
+
 int gps_minus_utc_s(const GpsTime &t) {
-  static const struct {
-    int y, m;
-  } kSteps[] = {{1981, 7}, {1982, 7}, {1983, 7}, {1985, 7}, {1988, 1}, {1990, 1},
-                {1991, 1}, {1992, 7}, {1993, 7}, {1994, 7}, {1996, 1}, {1997, 7},
-                {1999, 1}, {2006, 1}, {2009, 1}, {2012, 7}, {2015, 7}, {2017, 1}};
   int n = 0;
-  for (const auto &st : kSteps)
-    if (!(t < gps_from_civil(CivilTime{st.y, st.m, 1, 0, 0, 0.0}))) ++n;
+  for (const LeapStep &st : kLeapSteps) {
+    // UTC y-m-01 00:00:00 is n + 1 seconds later on the GPS calendar.
+    if (t < gps_from_civil(CivilTime{st.y, st.m, 1, 0, 0, 0.0}) + (n + 1.0)) break;
+    ++n;
+  }
   return n;
+}
+
+int gps_minus_utc_from_utc_s(const CivilTime &utc) {
+  int n = 0;
+  for (const LeapStep &st : kLeapSteps)
+    if (utc.year > st.y || (utc.year == st.y && utc.month >= st.m)) ++n;
+  return n;
+}
+
+CivilTime utc_from_gps(const GpsTime &t) {
+  const int n = gps_minus_utc_s(t);
+  if (gps_minus_utc_s(t + 1.0) == n) return civil_from_gps(t - n);
+  // Inside the inserted second: UTC is 23:59:59.x plus one.
+  CivilTime c = civil_from_gps(t - (n + 1.0));
+  c.second += 1.0;
+  return c;
 }
 
 std::string format_civil(const GpsTime &t, int decimals) {

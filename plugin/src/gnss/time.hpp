@@ -43,10 +43,16 @@ GpsTime gps_from_bdt(int bdt_week, double bdt_sow_s);
 /// the one within half a week of ref.
 GpsTime nearest_week(double sow_s, const GpsTime &ref);
 
-/// GPS - UTC [s] (the leap seconds inserted since 1980) at a GPS-time date, from the IERS
-/// table up to the last leap second (2017-01-01; none announced since). For inputs written
-/// in UTC (RINEX "GLO" epochs, host clocks).
+/// GPS - UTC [s] (the leap seconds inserted since 1980) at a GPS time, from the IERS table up
+/// to the last leap second (2017-01-01; none announced since). The count steps when UTC
+/// reaches the new day (UTC 2017-01-01 00:00:00 = GPST 00:00:18), not at the GPS calendar's
+/// midnight; during an inserted second (UTC 23:59:60) it is still the old count.
 int gps_minus_utc_s(const GpsTime &t);
+/// The same for a date written in UTC (RINEX "GLO" epochs, host clocks); second 60 of the
+/// last day before a step is the inserted second and has the old count.
+int gps_minus_utc_from_utc_s(const CivilTime &utc);
+/// UTC calendar date of a GPS time, the inserted leap second written as second 60.x.
+CivilTime utc_from_gps(const GpsTime &t);
 
 /// "YYYY/MM/DD hh:mm:ss.sss", the form RTKLIB writes in .pos files.
 std::string format_civil(const GpsTime &t, int decimals = 3);
