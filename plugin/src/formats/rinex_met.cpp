@@ -174,7 +174,12 @@ void transplant_to_day(std::vector<MetSample> &samples, const GpsTime &day) {
     const GpsTime n = t + 0.0;
     return GpsTime{n.week, n.tow_s - std::fmod(n.tow_s, kSecondsPerDay)};
   };
-  const double days = std::round((day_start(day) - day_start(samples.front().time)) / kSecondsPerDay);
+  double days = std::round((day_start(day) - day_start(samples.front().time)) / kSecondsPerDay);
+  // A series that runs through midnight may cover the first epoch from the evening before
+  // (samples 23:50-00:10, a run from 00:02): shifted one day less it does, and is taken so.
+  const GpsTime first = samples.front().time + (days - 1) * kSecondsPerDay;
+  const GpsTime last = samples.back().time + (days - 1) * kSecondsPerDay;
+  if (!(day < first) && !(last < day)) days -= 1;
   for (MetSample &m : samples) m.time = m.time + days * kSecondsPerDay;
 }
 

@@ -25,9 +25,11 @@ bool read_rinex_met(const std::string &path, MetData &met, Diagnostics &diag);
 /// The same from an opened reader (LineReader::open_text() for text in memory).
 bool read_rinex_met_lines(LineReader &in, MetData &met, Diagnostics &diag);
 
-/// Sorts the series and shifts it by whole days so that its first day falls on `day` (any
-/// time on the target date), keeping the times of day: to drive a barometer from a real
-/// series recorded at another place and date (a transplanted pressure series).
+/// Sorts the series and shifts it by whole days so that its first day falls on the date of
+/// `day` (the first observation epoch), keeping the times of day: to drive a barometer from a
+/// real series recorded at another place and date (a transplanted pressure series). A series
+/// through midnight that, shifted one day less, covers `day` is shifted so (samples from
+/// 23:50 to 00:10 for a run from 00:02 start on the evening before).
 void transplant_to_day(std::vector<MetSample> &samples, const GpsTime &day);
 
 }  // namespace apvt

@@ -19,6 +19,11 @@ struct RinexObsState {
   int header_leap_s = -1;    ///< GPS-UTC from "LEAP SECONDS", -1 if absent
   bool have_first_obs = false;
   GpsTime first_obs;
+  CivilTime first_obs_civil;
+  /// UTC-based epochs ("GLO", "UTC"): the offset also grows by the leap seconds inserted
+  /// after utc_leap_ref_s, the table's count where time_offset_s applies (-1: not yet known).
+  bool utc_epochs = false;
+  int utc_leap_ref_s = -1;
   /// Codes per system, as fixed-size strings ready to copy into ObsValue.
   std::array<std::vector<std::array<char, 4>>, kNumSys> codes;
   /// "SYS / SCALE FACTOR" divisor per code, 1 when none.
@@ -52,6 +57,14 @@ bool plausible_v2_epoch(const std::string &l) {
     return false;
   if (l[28] >= '2' && l[28] <= '5' && blank_range(l, 0, 26)) return true;  // event, no epoch
   return l[3] == ' ' && l[6] == ' ' && l[9] == ' ' && l[12] == ' ' && l[18] == '.';
+}
+
+/// Seconds from the file's calendar epoch c to GPST.
+double epoch_offset_s(RinexObsState &st, const CivilTime &c) {
+  if (!st.utc_epochs) return st.time_offset_s;
+  const int leap_s = gps_minus_utc_from_utc_s(c);
+  if (st.utc_leap_ref_s < 0) st.utc_leap_ref_s = leap_s;  // no TIME OF FIRST OBS: this epoch
+  return st.time_offset_s + (leap_s - st.utc_leap_ref_s);
 }
 
 }  // namespace
@@ -163,6 +176,7 @@ void obs_header_line(const std::string &l, long no, ObsHeader &h, RinexObsState 
         parse_int(l, 24, 6, c.minute) == Num::Ok && parse_double(l, 30, 13, c.second) == Num::Ok &&
         valid_civil(c)) {
       st.first_obs = gps_from_civil(c);
+      st.first_obs_civil = c;
       st.have_first_obs = true;
     } else {
       bad("TIME OF FIRST OBS");
@@ -316,12 +330,13 @@ bool RinexObsReader::start(Diagnostics &diag) {
   } else if (ts == "BDT") {
     st.time_offset_s = -kBdtMinusGpst_s;
   } else if (ts == "GLO" || ts == "UTC") {
-    // RINEX "GLO" epochs are UTC; the header value wins over the built-in table.
-    st.time_offset_s = st.header_leap_s >= 0
-                           ? st.header_leap_s
-                           : (st.have_first_obs ? gps_minus_utc_s(st.first_obs) : 0.0);
-    if (st.header_leap_s < 0 && !st.have_first_obs)
-      diag.add(path, in_.line_number(), "UTC-based epochs without a date for leap seconds");
+    // RINEX "GLO" epochs are UTC. The header value (the count at the first epoch) wins over
+    // the built-in table; a leap second inserted later in the file is the table's.
+    st.utc_epochs = true;
+    st.time_offset_s = st.header_leap_s >= 0 ? st.header_leap_s : 0.0;
+    st.utc_leap_ref_s = st.header_leap_s < 0 ? 0
+                        : st.have_first_obs  ? gps_minus_utc_from_utc_s(st.first_obs_civil)
+                                             : -1;
   } else {
     diag.add(path, in_.line_number(), "unknown time system '" + ts + "', taken as GPS");
     st.time_offset_s = 0;
@@ -442,7 +457,7 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
       }
       continue;
     }
-    epoch.time = gps_from_civil(c) + st.time_offset_s;
+    epoch.time = gps_from_civil(c) + epoch_offset_s(st, c);
     epoch.flag = flag;
     epoch.rcv_clock_offset_s = kNaN;
     double clk;
@@ -558,7 +573,7 @@ bool RinexObsReader::next_v3(ObsEpoch &epoch, Diagnostics &diag) {
       to_next_epoch();
       continue;
     }
-    epoch.time = gps_from_civil(c) + st.time_offset_s;
+    epoch.time = gps_from_civil(c) + epoch_offset_s(st, c);
     epoch.flag = flag;
     epoch.rcv_clock_offset_s = kNaN;
     double clk;

@@ -159,7 +159,9 @@ bool write_rinex_nav(const std::string &path, const std::vector<Ephemeris> &ephe
     iono("BDSA", bds_iono.alpha);
     iono("BDSB", bds_iono.beta);
   }
-  header_line(f, fmt("%6d", 18), "LEAP SECONDS");
+  // The count at the records' date: simulated scenarios may be of any year.
+  header_line(f, fmt("%6d", ephemerides.empty() ? 18 : gps_minus_utc_s(ephemerides.front().toc)),
+              "LEAP SECONDS");
   header_line(f, "", "END OF HEADER");
   for (const Ephemeris &e : ephemerides) {
     if (e.sat.sys != Sys::GPS && e.sat.sys != Sys::BDS) continue;
