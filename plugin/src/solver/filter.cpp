@@ -367,7 +367,6 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
     }
   }
 
-  const int n = static_cast<int>(x_.size());
   auto clock_of = [&](int slot) { return x_(kB) + x_(kJ) + (slot == 1 ? x_(kIsb) : 0.0); };
   std::vector<Meas> meas;
   // A receiver clock step (a millisecond of steering) shows as one common code innovation.
@@ -393,13 +392,16 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
     const RangeRow &r = rows[i];
     const SatUse &u = out.sats[r.use_index];
     SatStates &st = sats_[u.sat];
-    Meas c{Kind::Code, r.use_index, u.sat, Eigen::VectorXd::Zero(n), code_nu[i], r.noise_var_m2};
-    c.h.segment<3>(kR) = -r.los;
-    c.h(kB) = 1.0;
-    c.h(kJ) = 1.0;
-    if (r.slot == 1) c.h(kIsb) = 1.0;
-    c.h(st.beta) = 1.0;
-    meas.push_back(c);
+    // Code and carrier share the geometry and the clock; each has its own offset state.
+    const auto range_h = [&](int offset_state) {
+      Eigen::VectorXd h = Eigen::VectorXd::Zero(x_.size());
+      h.segment<3>(kR) = -r.los;
+      h(kB) = h(kJ) = 1.0;
+      if (r.slot == 1) h(kIsb) = 1.0;
+      h(offset_state) = 1.0;
+      return h;
+    };
+    meas.push_back({Kind::Code, r.use_index, u.sat, range_h(st.beta), code_nu[i], r.noise_var_m2});
     const SatObs *so = nullptr;
     for (const SatObs &o : epoch.sats)
       if (o.sat == u.sat) so = &o;
@@ -412,15 +414,8 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
       } else if (slip) {
         restart_ambiguity(st.amb, phase_m - model);
       }
-      const int n2 = static_cast<int>(x_.size());
-      Meas p{Kind::Phase, r.use_index, u.sat, Eigen::VectorXd::Zero(n2), phase_m - model - x_(st.amb),
-             std::pow(fc_.phase_sigma_m / std::max(0.1, std::sin(u.elevation_rad)), 2)};
-      p.h.segment<3>(kR) = -r.los;
-      p.h(kB) = 1.0;
-      p.h(kJ) = 1.0;
-      if (r.slot == 1) p.h(kIsb) = 1.0;
-      p.h(st.amb) = 1.0;
-      meas.push_back(p);
+      meas.push_back({Kind::Phase, r.use_index, u.sat, range_h(st.amb), phase_m - model - x_(st.amb),
+                      std::pow(fc_.phase_sigma_m / std::max(0.1, std::sin(u.elevation_rad)), 2)});
     }
     RangeRate rr;
     if (so && range_rate_row(*so, u, nav, epoch.time, position(), cfg_, rr)) {
