@@ -5,7 +5,7 @@
 # the input in build-fuzz/findings/TARGET/.
 #   scripts/fuzz.sh --list              the target names, one a line
 #   scripts/fuzz.sh TARGET SECONDS      one target for SECONDS
-#   scripts/fuzz.sh --ci SECONDS        every target, SECONDS each (CI)
+#   scripts/fuzz.sh --ci SECONDS        every target, SECONDS each, fixed seed (CI)
 # Extra libFuzzer flags may follow TARGET SECONDS (e.g. -jobs=1 -only_ascii=1).
 # New inputs the fuzzer finds go to build-fuzz/corpus/TARGET, never to the committed seeds
 # (tests/fuzz/corpus/TARGET); a finding becomes tests/fuzz/regressions/TARGET/<name>, which
@@ -60,7 +60,7 @@ build() {
 run() {
   local t="$1" secs="$2"
   shift 2
-  local work="$BUILD/corpus/$t" found="$BUILD/findings/$t"
+  local work="$BUILD/${APVT_FUZZ_CORPUS:-corpus}/$t" found="$BUILD/findings/$t"
   mkdir -p "$work" "$found"
   local dict=()
   case "$t" in
@@ -98,8 +98,13 @@ case "$1" in
     mapfile -t all < <(targets)
     build "${all[@]/#/fuzz_}"
     failed=()
+    # A fixed seed: CI replays the same mutation sequence every time (a slower machine a
+    # shorter prefix of it), so a clean run here says the same of CI, and CI never fails on a
+    # draw that nobody can repeat. Open-ended fuzzing (TARGET SECONDS) draws its own seed.
+    # The inputs of earlier runs are left out for the same reason (corpus-ci starts empty).
+    rm -rf "$BUILD/corpus-ci"
     for t in "${all[@]}"; do
-      run "$t" "$2" || failed+=("$t")
+      APVT_FUZZ_CORPUS=corpus-ci run "$t" "$2" -seed=1 || failed+=("$t")
     done
     fuzz_log "$(( SECONDS - start )) s in all (build and runs)"
     if [ ${#failed[@]} -gt 0 ]; then

@@ -202,6 +202,12 @@ static void input_validation(void **state) {
   assert_int_equal(apvt_add_baro_sample(eng, 2111, 345600.0, 5.0, 288.0), APVT_ERR_REJECTED);
   assert_int_equal(apvt_add_baro_sample(eng, 2111, NAN, 101325.0, 288.0), APVT_ERR_ARGUMENT);
   assert_int_equal(apvt_add_baro_sample(eng, 2111, 345600.0, 101325.0, NAN), APVT_OK);
+  /* Weeks no receiver will see (found by fuzz_solve: the week difference overflowed). */
+  assert_int_equal(apvt_add_baro_sample(eng, INT32_MIN, 345601.0, 101325.0, 288.0),
+                   APVT_ERR_ARGUMENT);
+  assert_int_equal(apvt_add_baro_sample(eng, -1, 345601.0, 101325.0, 288.0), APVT_ERR_ARGUMENT);
+  assert_int_equal(apvt_add_baro_sample(eng, 65536, 345601.0, 101325.0, 288.0),
+                   APVT_ERR_ARGUMENT);
 
   memset(&ep, 0, sizeof ep);
   ep.week = 2111;
@@ -210,6 +216,11 @@ static void input_validation(void **state) {
   ep.tow_s = 604800.0;
   assert_int_equal(apvt_solve(eng, &ep, &sol), APVT_ERR_ARGUMENT);
   ep.tow_s = 345600.0;
+  ep.week = INT32_MIN;
+  assert_int_equal(apvt_solve(eng, &ep, &sol), APVT_ERR_ARGUMENT);
+  ep.week = 65536;
+  assert_int_equal(apvt_solve(eng, &ep, &sol), APVT_ERR_ARGUMENT);
+  ep.week = 2111;
   ep.n_obs = APVT_MAX_OBS + 1;
   assert_int_equal(apvt_solve(eng, &ep, &sol), APVT_ERR_ARGUMENT);
   assert_int_equal(apvt_solve(eng, NULL, &sol), APVT_ERR_ARGUMENT);

@@ -183,7 +183,7 @@ typedef struct {
 } apvt_observation;
 
 typedef struct {
-  int32_t week;  /* GPS week of the receiver time tag */
+  int32_t week;  /* GPS week of the receiver time tag, no rollover (0-65535) */
   double tow_s;  /* GPS seconds of week */
   uint32_t n_obs;
   apvt_observation obs[APVT_MAX_OBS];
@@ -230,7 +230,8 @@ apvt_status apvt_set_klobuchar(apvt_engine *engine, apvt_system system, const do
  * NaN temperature: 288.15 K is assumed by the altimeter's conditioner). Samples must be in
  * time order; the conditioner's rejections (NaN or out-of-range values, spikes, stale or
  * out-of-order samples) return APVT_ERR_REJECTED and leave the accepted ones untouched.
- * APVT_ERR_ARGUMENT is a bad call: NULL engine, a time tag outside its week. */
+ * APVT_ERR_ARGUMENT is a bad call: NULL engine, a time tag outside its week or a week outside
+ * 0-65535. */
 apvt_status apvt_add_baro_sample(apvt_engine *engine, int32_t week, double tow_s,
                                  double pressure_pa, double temperature_k);
 

@@ -37,6 +37,10 @@ const char *const kStatusText[APVT_STATUS_COUNT] = {
     "internal error (a bug; destroy and recreate the engine)",
 };
 
+// Week numbers past 2^16 are no receiver's (GPS counts 1024, 8192 with CNAV; BDS 8192):
+// bounding every week a caller gives keeps the engine's week arithmetic from overflowing.
+bool valid_week(int32_t week) { return week >= 0 && week <= 65535; }
+
 apvt::Sys to_sys(uint8_t s) {
   switch (s) {
     case APVT_SYS_GPS:
@@ -117,11 +121,7 @@ apvt_status apvt_add_ephemeris(apvt_engine *e, const apvt_ephemeris *in) {
     // included) have no week to belong to.
     const auto in_week = [](double sow_s) { return sow_s >= 0 && sow_s < apvt::kSecondsPerWeek; };
     if (!in_week(in->toe_s) || !in_week(in->toc_s)) return APVT_ERR_ARGUMENT;
-    // Week numbers past 2^16 are no receiver's (GPS counts 1024, 8192 with CNAV; BDS 8192):
-    // bounding them keeps the week arithmetic below from overflowing.
-    constexpr int kMaxWeek = 65535;
-    if (in->week < 0 || in->week > kMaxWeek || in->toc_week < 0 || in->toc_week > kMaxWeek)
-      return APVT_ERR_ARGUMENT;
+    if (!valid_week(in->week) || !valid_week(in->toc_week)) return APVT_ERR_ARGUMENT;
     // The transmission time may run a week either side of the week given (RINEX writes it
     // relative to the toe's week), no further.
     if (std::isfinite(in->transmit_s) && !(std::fabs(in->transmit_s) < 2.0 * apvt::kSecondsPerWeek))
@@ -194,8 +194,8 @@ apvt_status apvt_set_klobuchar(apvt_engine *e, apvt_system sys, const double alp
 
 apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *out) {
   return apvt::guarded("apvt_solve", [&]() -> apvt_status {
-    if (!e || !in || !out || in->n_obs > APVT_MAX_OBS || !std::isfinite(in->tow_s) ||
-        in->tow_s < 0 || in->tow_s >= apvt::kSecondsPerWeek)
+    if (!e || !in || !out || in->n_obs > APVT_MAX_OBS || !valid_week(in->week) ||
+        !std::isfinite(in->tow_s) || in->tow_s < 0 || in->tow_s >= apvt::kSecondsPerWeek)
       return APVT_ERR_ARGUMENT;
     apvt::ObsEpoch ep;
     ep.time = apvt::GpsTime{in->week, in->tow_s};
@@ -334,7 +334,8 @@ uint32_t apvt_last_sat_info(const apvt_engine *e, apvt_sat_info *out, uint32_t m
 apvt_status apvt_add_baro_sample(apvt_engine *e, int32_t week, double tow_s, double pressure_pa,
                                  double temperature_k) {
   return apvt::guarded("apvt_add_baro_sample", [&]() -> apvt_status {
-    if (!e || !std::isfinite(tow_s) || tow_s < 0 || tow_s >= apvt::kSecondsPerWeek)
+    if (!e || !valid_week(week) || !std::isfinite(tow_s) || tow_s < 0 ||
+        tow_s >= apvt::kSecondsPerWeek)
       return APVT_ERR_ARGUMENT;
     apvt::MetSample m;
     m.time = apvt::GpsTime{week, tow_s};
