@@ -16,8 +16,20 @@ target_compile_options(apvt_lcmtypes_c PRIVATE -w)
 # is built without the aliasing assumption.
 target_compile_options(apvt_lcmtypes_c PUBLIC -fno-strict-aliasing)
 
-lcm_wrap_types(CPP_HEADERS apvt_lcm_cpp_headers CPP11
-  DESTINATION ${APVT_LCM_GEN}/cpp ${APVT_LCM_FILES})
+lcm_wrap_types(CPP_HEADERS apvt_lcm_cpp_raw CPP11
+  DESTINATION ${APVT_LCM_GEN}/cpp-lcmgen ${APVT_LCM_FILES})
+# The headers everyone includes are lcm-gen's with a string length check added
+# (checked_strings.cmake says why): bus data is untrusted input.
+set(apvt_lcm_cpp_headers)
+foreach(raw ${apvt_lcm_cpp_raw})
+  file(RELATIVE_PATH rel ${APVT_LCM_GEN}/cpp-lcmgen ${raw})
+  set(checked ${APVT_LCM_GEN}/cpp/${rel})
+  add_custom_command(OUTPUT ${checked}
+    COMMAND ${CMAKE_COMMAND} -DIN=${raw} -DOUT=${checked}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/checked_strings.cmake
+    DEPENDS ${raw} ${CMAKE_CURRENT_SOURCE_DIR}/checked_strings.cmake VERBATIM)
+  list(APPEND apvt_lcm_cpp_headers ${checked})
+endforeach()
 lcm_add_library(apvt_lcmtypes_cpp CPP ${apvt_lcm_cpp_headers})
 target_include_directories(apvt_lcmtypes_cpp SYSTEM INTERFACE $<BUILD_INTERFACE:${APVT_LCM_GEN}/cpp>)
 target_compile_options(apvt_lcmtypes_cpp INTERFACE -fno-strict-aliasing)

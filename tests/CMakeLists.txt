@@ -89,6 +89,8 @@ apvt_add_cmocka_test(${CMAKE_CURRENT_SOURCE_DIR}/sensors/test_sensors.cpp
 apvt_add_cmocka_test(${CMAKE_CURRENT_SOURCE_DIR}/node/test_bus_memq.cpp
   LIBS ${APVT_BUS_LIBS} LABELS realdata bus)
 set_tests_properties(test_sensors test_bus_memq PROPERTIES TIMEOUT 60)
+apvt_add_cmocka_test(${CMAKE_CURRENT_SOURCE_DIR}/node/test_lcm_decode.cpp
+  LIBS apvt_lcmtypes_cpp Eigen3::Eigen LABELS unit bus)
 apvt_add_cmocka_test(${CMAKE_CURRENT_SOURCE_DIR}/sensors/test_nmea.cpp LIBS apvt_nmea)
 apvt_add_cmocka_test(${CMAKE_CURRENT_SOURCE_DIR}/sensors/test_gnss_sdr_bridge.cpp
   LIBS apvt_gnss_sdr apvt_lcmtypes_c LABELS unit bus gnss-sdr)

@@ -534,6 +534,32 @@ static void test_obs2_with_rinex3_types_record(void **) {
   assert_near(e.sats[1].get("C1C"), 20700001.623, 1e-6);
 }
 
+// A RINEX 2 file listing an IRNSS satellite (which version 2 does not define, so its types
+// record gives it no codes): found by fuzz_rinex_obs reading past an empty code table. The
+// satellite is reported and its line consumed; the others are read.
+static void test_obs2_system_without_types(void **) {
+  const std::string text =
+      "     2.11           OBSERVATION DATA    M (MIXED)           RINEX VERSION / TYPE\n"
+      "     2    C1    L1                                          # / TYPES OF OBSERV\n"
+      "  2015     3    14     0     0    0.0000000     GPS         TIME OF FIRST OBS\n"
+      "                                                            END OF HEADER\n"
+      " 15  3 14  0  0  0.0000000  0  3G01I07G03\n"
+      "  20100000.123   105525003.000 7\n"
+      "  20400000.123   107000003.000 7\n"
+      "  20700001.623   108675003.000 7\n";
+  Diagnostics diag;
+  RinexObsReader r;
+  assert_true(r.open_text("irnss.obs", text, diag));
+  ObsEpoch e;
+  assert_true(r.next(e, diag));
+  assert_int_equal(e.sats.size(), 2);
+  assert_near(e.sats[1].get("C1C"), 20700001.623, 1e-6);
+  assert_int_equal(diag.entries.size(), 1);
+  assert_true(diag.entries[0].message.find("I07 of a system without observation types") !=
+              std::string::npos);
+  assert_int_equal(diag.entries[0].line, 7);
+}
+
 // Observation values are read by hand when laid out as F14.3: every value must still be the
 // double that correct decimal rounding gives (strtod here), whatever its sign and size.
 static void test_obs_values_exact(void **) {
@@ -654,6 +680,7 @@ int main() {
       cmocka_unit_test(test_met3),
       cmocka_unit_test(test_choose_klobuchar),
       cmocka_unit_test(test_obs2_with_rinex3_types_record),
+      cmocka_unit_test(test_obs2_system_without_types),
       cmocka_unit_test(test_obs_values_exact),
       cmocka_unit_test(test_obs_keep_systems),
   };

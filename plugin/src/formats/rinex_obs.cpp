@@ -468,7 +468,11 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
     bool truncated = false;
     for (const SatId &sat : st.sats) {
       const size_t si = sys_index(sat.sys);
-      const bool keep = keep_[si];
+      // A system the version 2 types record did not cover (RINEX 2 has no IRNSS) has no code
+      // for its values: its lines are consumed and it is reported, never read past the table
+      // (fuzz_rinex_obs).
+      const bool coded = st.codes[si].size() >= nobs;
+      const bool keep = keep_[si] && coded;
       if (keep && epoch.sats.size() <= n) epoch.sats.emplace_back();
       // A satellite not kept still has its lines consumed (and the epoch's end checked).
       SatObs scratch;
@@ -477,7 +481,7 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
         so.sat = sat;
         so.values.resize(nobs);
       }
-      long bad_no = 0;
+      long bad_no = 0, first_no = 0;
       for (size_t k = 0; k < lines_per_sat; ++k) {
         long dno;
         if (!next_numbered(in_, data, dno)) {
@@ -491,6 +495,7 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
           truncated = true;
           break;
         }
+        if (k == 0) first_no = dno;
         if (bad_no || !keep) continue;  // keep consuming this satellite's lines
         for (size_t j = 0; j < 5 && 5 * k + j < nobs; ++j) {
           const size_t idx = 5 * k + j;
@@ -505,6 +510,9 @@ bool RinexObsReader::next_v2(ObsEpoch &epoch, Diagnostics &diag) {
         if (!bad_no && data.size() > 80 && !blank_range(data, 80, data.size() - 80)) bad_no = dno;
       }
       if (truncated) break;
+      if (keep_[si] && !coded)
+        diag.add(st.path, first_no,
+                 "satellite " + sat_name(sat) + " of a system without observation types, skipped");
       if (!keep) continue;
       if (bad_no) {
         diag.add(st.path, bad_no, "malformed observation of " + sat_name(sat) + ", skipped");
