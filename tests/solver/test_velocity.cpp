@@ -63,7 +63,7 @@ void full_geometry(void **) {
   Scenario sc = moving();
   const Solution sol = solve_spp(sc.epoch, sc.nav, sc.cfg, Eigen::Vector3d::Zero());
   assert_int_equal(static_cast<int>(sol.mode), static_cast<int>(SolutionMode::Full));
-  const VelocityFix v = solve_velocity(sc.epoch, sol, sc.nav, sc.cfg);
+  const VelocityFix v = solve_velocity(sc.epoch, sol, sc.cfg);
   assert_true(v.ok);
   print_message("velocity error %.2g m/s, drift error %.2g m/s from %d Dopplers\n",
                 (v.velocity_mps - kVelocity).norm(), v.clock_drift_mps - kDrift_mps, v.n_doppler);
@@ -81,7 +81,7 @@ void a_faulty_doppler_is_excluded(void **) {
   for (ObsValue &o : sc.epoch.sats[2].values)
     if (o.code[0] == 'D') o.value += 5.0 / (kC / kFreqGpsL1_hz);
   const Solution sol = solve_spp(sc.epoch, sc.nav, sc.cfg, Eigen::Vector3d::Zero());
-  const VelocityFix v = solve_velocity(sc.epoch, sol, sc.nav, sc.cfg);
+  const VelocityFix v = solve_velocity(sc.epoch, sol, sc.cfg);
   assert_true(v.ok);
   assert_true(v.excluded == bad);
   assert_true((v.velocity_mps - kVelocity).norm() < 5e-4);
@@ -102,14 +102,14 @@ void two_satellites_with_the_aids(void **) {
   assert_int_equal(kept, 2);
   sol.mode = SolutionMode::ClockBaro;
   // Without the aids: two Dopplers cannot give four unknowns.
-  assert_false(solve_velocity(sc.epoch, sol, sc.nav, sc.cfg).ok);
+  assert_false(solve_velocity(sc.epoch, sol, sc.cfg).ok);
   VelocityAid aid;
   aid.drift_mps = kDrift_mps;
   aid.drift_sigma_mps = 0.003;  // an atomic clock's drift is known
   const Eigen::Matrix3d R = enu_rotation(geodetic_from_ecef(kTruth));
   aid.up_rate_mps = (R * kVelocity).z();
   aid.up_rate_sigma_mps = 0.05;
-  const VelocityFix v = solve_velocity(sc.epoch, sol, sc.nav, sc.cfg, &aid);
+  const VelocityFix v = solve_velocity(sc.epoch, sol, sc.cfg, &aid);
   assert_true(v.ok && v.drift_aided && v.up_aided);
   assert_int_equal(v.n_doppler, 2);
   const Eigen::Vector3d err = R * (v.velocity_mps - kVelocity);

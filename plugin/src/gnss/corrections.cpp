@@ -102,7 +102,16 @@ double saastamoinen_m(const Geodetic &g, double el, double pressure_pa, double t
 
 Eigen::Vector3d rotate_earth(const Eigen::Vector3d &s, double tau_s) {
   const double a = kEarthRotation_radps * tau_s;
-  const double c = std::cos(a), sn = std::sin(a);
+  // Signal flight times (< 0.1 s) turn the Earth by < 1e-5 rad, where the series to the
+  // terms kept is exact to double precision (the first left out is a^4/24 < 1e-21).
+  double c, sn;
+  if (std::fabs(a) < 1e-5) {
+    c = 1.0 - 0.5 * a * a;
+    sn = a - a * a * a / 6.0;
+  } else {
+    c = std::cos(a);
+    sn = std::sin(a);
+  }
   return {c * s.x() + sn * s.y(), -sn * s.x() + c * s.y(), s.z()};
 }
 

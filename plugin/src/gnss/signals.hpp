@@ -39,6 +39,12 @@ struct SatUse {
   /// differences between epochs can be modelled consistently (CarrierDisplacement).
   Eigen::Vector3d sat_position_m = Eigen::Vector3d::Zero();
   double sat_clock_m = kNaN;
+  /// The orbit as evaluated at transmission (ECEF of that instant, not rotated) with the
+  /// clock drift: the range rate needs the same state, and would otherwise evaluate the
+  /// ephemeris a second time. NaN drift: not evaluated.
+  Eigen::Vector3d sat_tx_position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sat_tx_velocity_mps = Eigen::Vector3d::Zero();
+  double sat_clock_drift_sps = kNaN;
   double residual_m = kNaN;  ///< post-fit, metres
   double sigma_m = kNaN;
   bool used = false;

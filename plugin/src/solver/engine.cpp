@@ -287,7 +287,7 @@ SolveStatus Engine::solve(const ObsEpoch &epoch, Solution &sol) {
     vaid.up_rate_mps = br.rate_mps;
     vaid.up_rate_sigma_mps = br.sigma_mps;
   }
-  const VelocityFix vf = solve_velocity(epoch, sol, nav_, cfg_.spp, &vaid);
+  const VelocityFix vf = solve_velocity(epoch, sol, cfg_.spp, &vaid);
   if (vf.ok) {
     sol.velocity_mps = vf.velocity_mps;
     sol.velocity_covariance_m2ps2 = vf.covariance_m2ps2;

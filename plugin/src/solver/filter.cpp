@@ -418,7 +418,7 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
                       std::pow(fc_.phase_sigma_m / std::max(0.1, std::sin(u.elevation_rad)), 2)});
     }
     RangeRate rr;
-    if (so && range_rate_row(*so, u, nav, epoch.time, position(), cfg_, rr)) {
+    if (so && range_rate_row(*so, u, position(), cfg_, rr)) {
       Meas d{Kind::Doppler, r.use_index, u.sat, Eigen::VectorXd::Zero(x_.size()),
              rr.y_mps - (rr.h_v.dot(x_.segment<3>(kV)) + x_(kD)), rr.var_m2ps2};
       d.h.segment<3>(kV) = rr.h_v;

@@ -71,6 +71,21 @@ double gamma_q(double a, double x) {
 }
 
 // A measurement that survived the per-satellite checks, with what is fixed for the epoch.
+// What linearise derives from the receiver position through the satellite's direction: the
+// pointing and the atmosphere along it. Both change by less than 2e-5 m per metre the receiver
+// moves (at 5 deg elevation the troposphere's mapping slope, 300 m/rad, times the 1/20000 km
+// the elevation turns per metre). The last iteration's step, the final residuals, the report
+// and the exclusion trials all linearise within a centimetre of an earlier point: there they
+// are reused (2e-7 m at most, invisible even through a two-satellite fix's DOP of 100), where
+// the solver otherwise repeats the same trigonometry four to ten times an epoch. Farther
+// than that they are computed again, so the fix is the one the exact model gives.
+constexpr double kPointingReuse_m = 0.01;
+struct Pointing {
+  bool set = false;
+  Eigen::Vector3d at_m = Eigen::Vector3d::Zero();
+  double az_rad = 0, el_rad = 0, iono_m = 0, tropo_m = 0;
+};
+
 struct Candidate {
   size_t use_index;  // into Solution::sats
   int sys_slot;      // 0 = GPS, 1 = BDS
@@ -79,6 +94,7 @@ struct Candidate {
   Eigen::Vector3d sat_pos_m;  // ECEF at transmission time
   double sat_clock_m;         // c x (clock - group delay) for this signal
   double sat_var_m2;
+  mutable Pointing pointing;  // a cache: the candidate itself does not change
 };
 
 struct Row {
@@ -152,7 +168,7 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
   std::vector<Row> rows;
   rows.reserve(cands.size());
   Geometry g{x.norm() > kMinValidRadius_m, {}};
-  if (g.have_position) g.frame = enu_frame(x);
+  bool have_frame = false;
   for (size_t k = 0; k < cands.size(); ++k) {
     if (excluded[k]) continue;
     const Candidate &c = cands[k];
@@ -170,29 +186,43 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
     double az = 0, el = M_PI / 2;
     double iono = 0, tropo = 0;
     if (g.have_position) {
-      azimuth_elevation(g.frame, los, az, el);
+      Pointing &p = c.pointing;
+      if (!(p.set && (x - p.at_m).squaredNorm() < kPointingReuse_m * kPointingReuse_m)) {
+        if (!have_frame) g.frame = enu_frame(x);
+        have_frame = true;
+        p = Pointing{true, x, 0, M_PI / 2, 0, 0};
+        azimuth_elevation(g.frame, los, p.az_rad, p.el_rad);
+        if (cfg.iono == IonoModel::Klobuchar && p.el_rad >= cfg.elevation_mask_rad) {
+          if (c.sys_slot == 1 && nav.bds_iono.valid) {
+            const GpsTime bdt = epoch.time + kBdtMinusGpst_s;
+            const double r = kFreqBdsB1I_hz / c.freq_hz;
+            p.iono_m = klobuchar_bds_m(nav.bds_iono, g.frame.geo, p.az_rad, p.el_rad, bdt.tow_s) * r * r;
+          } else {
+            const double r = kFreqGpsL1_hz / c.freq_hz;
+            p.iono_m =
+                klobuchar_gps_m(nav.gps_iono, g.frame.geo, p.az_rad, p.el_rad, epoch.time.tow_s) *
+                r * r;
+          }
+        }
+        if (cfg.tropo == TropoModel::Saastamoinen && p.el_rad >= cfg.elevation_mask_rad) {
+          p.tropo_m = met ? saastamoinen_m(g.frame.geo, p.el_rad, met->pressure_pa,
+                                           met->temperature_k,
+                                           std::isfinite(met->humidity_pct)
+                                               ? met->humidity_pct / 100.0
+                                               : 0.7)
+                          : saastamoinen_m(g.frame.geo, p.el_rad);
+        }
+      }
+      az = p.az_rad;
+      el = p.el_rad;
       u.azimuth_rad = az;
       u.elevation_rad = el;
       if (!(el >= cfg.elevation_mask_rad)) {  // written so that a NaN elevation is masked too
         u.reject = "below elevation mask";
         continue;
       }
-      if (cfg.iono == IonoModel::Klobuchar) {
-        if (c.sys_slot == 1 && nav.bds_iono.valid) {
-          const GpsTime bdt = epoch.time + kBdtMinusGpst_s;
-          iono = klobuchar_bds_m(nav.bds_iono, g.frame.geo, az, el, bdt.tow_s) *
-                 std::pow(kFreqBdsB1I_hz / c.freq_hz, 2);
-        } else {
-          iono = klobuchar_gps_m(nav.gps_iono, g.frame.geo, az, el, epoch.time.tow_s) *
-                 std::pow(kFreqGpsL1_hz / c.freq_hz, 2);
-        }
-      }
-      if (cfg.tropo == TropoModel::Saastamoinen) {
-        tropo =
-            met ? saastamoinen_m(g.frame.geo, el, met->pressure_pa, met->temperature_k,
-                                 std::isfinite(met->humidity_pct) ? met->humidity_pct / 100.0 : 0.7)
-                : saastamoinen_m(g.frame.geo, el);
-      }
+      iono = p.iono_m;
+      tropo = p.tropo_m;
     }
     u.iono_m = iono;
     u.tropo_m = tropo;
@@ -203,9 +233,10 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
     const double v = c.pseudorange_m - predicted;
     const double sin_el = std::sin(el);
     const double noise = cfg.sigma_a_m * cfg.sigma_a_m + cfg.sigma_b_m * cfg.sigma_b_m / sin_el;
+    const double iono_sigma_m = cfg.iono_error_ratio * iono;
+    const double tropo_sigma_m = cfg.tropo_error_zenith_m / (sin_el + 0.1);
     const double var = noise + cfg.sigma_bias_m * cfg.sigma_bias_m + c.sat_var_m2 +
-                       std::pow(cfg.iono_error_ratio * iono, 2) +
-                       std::pow(cfg.tropo_error_zenith_m / (sin_el + 0.1), 2);
+                       iono_sigma_m * iono_sigma_m + tropo_sigma_m * tropo_sigma_m;
     // One row that is not finite would poison the whole solve: it is this satellite's
     // problem (an overflowing model, a zero elevation), so only this satellite is dropped.
     if (!std::isfinite(v) || !std::isfinite(var) || !(var > 0) || !(noise > 0)) {
@@ -303,6 +334,15 @@ std::vector<AidRow> aiding_rows(const ModeSpec &spec, const AidingInput *aid, co
   return rows;
 }
 
+// The normal matrix is singular for all practical purposes when its pivots span more than
+// 1e18. For a symmetric positive matrix every pivot lies between the extreme eigenvalues, so
+// the ratio is a lower bound of the condition number that diagonal pivoting keeps close to
+// it; Eigen's 1-norm estimate (rcond) cost ten times as much for the same verdict here.
+bool well_conditioned(const Eigen::LDLT<Eigen::MatrixXd> &ldlt) {
+  const Eigen::VectorXd d = ldlt.vectorD();
+  return d.minCoeff() > 1e-18 * d.maxCoeff();
+}
+
 // Iterated weighted least squares. Columns: x, y, z, then one clock per system present
 // among the satellite rows. Aided modes add pseudo-observations: the predicted clock of each
 // used system, and the barometric height, each weighted by its predicted uncertainty, so
@@ -357,7 +397,7 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
     }
     const Eigen::MatrixXd N = H.transpose() * w.asDiagonal() * H;
     Eigen::LDLT<Eigen::MatrixXd> ldlt(N);
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || ldlt.rcond() < 1e-18) return f;
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !well_conditioned(ldlt)) return f;
     const Eigen::VectorXd dx = ldlt.solve(H.transpose() * (w.asDiagonal() * v));
     f.x += dx.head<3>();
     for (int s = 0; s < 2; ++s)
@@ -366,7 +406,7 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
     // again (after the mask changes) starts close.
     if (!f.sys_used[0]) f.clock_m[0] = f.clock_m[1];
     if (!f.sys_used[1]) f.clock_m[1] = f.clock_m[0];
-    f.cov = N.inverse();
+    f.cov = ldlt.solve(Eigen::MatrixXd::Identity(n, n));
     f.H = H;
     f.w = w;
     f.chi2 = 0;
@@ -648,9 +688,13 @@ std::vector<Candidate> candidates(const ObsEpoch &epoch, const NavContext &nav,
       sol.sats.push_back(u);
       continue;
     }
+    u.sat_tx_position_m = st.position_m;
+    u.sat_tx_velocity_mps = st.velocity_mps;
+    u.sat_clock_drift_sps = st.clock_drift_sps;
     sol.sats.push_back(u);
     cands.push_back({idx, slot, u.pseudorange_m, f, st.position_m,
-                     kSpeedOfLight_mps * (st.clock_s - group_delay_s(*eph, code)), st.variance_m2});
+                     kSpeedOfLight_mps * (st.clock_s - group_delay_s(*eph, code)), st.variance_m2,
+                     Pointing{}});
   }
 
   return cands;

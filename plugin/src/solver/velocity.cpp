@@ -49,19 +49,18 @@ bool solve_rows(const std::vector<DopplerRow> &rows, const std::vector<bool> &sk
 
 }  // namespace
 
-bool range_rate_row(const SatObs &obs, const SatUse &u, const NavContext &nav, const GpsTime &t,
-                  const Eigen::Vector3d &r, const SppConfig &cfg, RangeRate &out) {
+bool range_rate_row(const SatObs &obs, const SatUse &u, const Eigen::Vector3d &r,
+                    const SppConfig &cfg, RangeRate &out) {
   // The Doppler and C/N0 of the code's own signal: "C1C" -> "D1C", "S1C".
   char dcode[4] = {'D', u.code[1], u.code[2], 0}, scode[4] = {'S', u.code[1], u.code[2], 0};
   const double doppler_hz = obs.get(dcode);
   const double f = code_frequency_hz(u.sat.sys, u.code.data());
   if (!std::isfinite(doppler_hz) || !(f > 0)) return false;
-  const Ephemeris *eph = nav.ephemerides.select(u.sat, t);
-  if (!eph) return false;
-  GpsTime t_tx = t - u.pseudorange_m / kSpeedOfLight_mps;
-  t_tx = t_tx - sat_clock_s(*eph, t_tx);
+  if (!std::isfinite(u.sat_clock_drift_sps)) return false;  // no orbit evaluated for it
   SatState st;
-  if (!sat_state(*eph, t_tx, st)) return false;
+  st.position_m = u.sat_tx_position_m;
+  st.velocity_mps = u.sat_tx_velocity_mps;
+  st.clock_drift_sps = u.sat_clock_drift_sps;
   // Into the frame of reception: the Earth turned during the flight.
   const double tau = u.pseudorange_m / kSpeedOfLight_mps;
   const Eigen::Vector3d rs = rotate_earth(st.position_m, tau);
@@ -91,12 +90,11 @@ bool range_rate_row(const SatObs &obs, const SatUse &u, const NavContext &nav, c
   return true;
 }
 
-VelocityFix solve_velocity(const ObsEpoch &epoch, const Solution &sol, const NavContext &nav,
-                           const SppConfig &cfg, const VelocityAid *aid) {
+VelocityFix solve_velocity(const ObsEpoch &epoch, const Solution &sol, const SppConfig &cfg,
+                           const VelocityAid *aid) {
   VelocityFix out;
   if (sol.mode == SolutionMode::None || !sol.position_m.allFinite()) return out;
   const Eigen::Vector3d r = sol.position_m;
-  const Geodetic g = geodetic_from_ecef(r);
   std::vector<DopplerRow> rows;
   for (const SatUse &u : sol.sats) {
     if (!u.used || !std::isfinite(u.pseudorange_m)) continue;
@@ -105,7 +103,7 @@ VelocityFix solve_velocity(const ObsEpoch &epoch, const Solution &sol, const Nav
       if (o.sat == u.sat) so = &o;
     if (!so) continue;
     RangeRate rr;
-    if (!range_rate_row(*so, u, nav, epoch.time, r, cfg, rr)) continue;
+    if (!range_rate_row(*so, u, r, cfg, rr)) continue;
     DopplerRow row;
     row.sat = u.sat;
     row.h << rr.h_v, 1.0;
@@ -126,7 +124,7 @@ VelocityFix solve_velocity(const ObsEpoch &epoch, const Solution &sol, const Nav
     out.drift_aided = true;
   }
   if (aid && aided && std::isfinite(aid->up_rate_mps) && aid->up_rate_sigma_mps > 0) {
-    const Eigen::Matrix3d R = enu_rotation(g);
+    const Eigen::Matrix3d R = enu_frame(r).rotation;
     DopplerRow a;
     a.h << R(2, 0), R(2, 1), R(2, 2), 0;
     a.y = aid->up_rate_mps;

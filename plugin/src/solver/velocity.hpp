@@ -35,14 +35,15 @@ struct VelocityFix {
 };
 
 /// One satellite's Doppler as a range-rate measurement at receiver position r: y = h_v . v + d
-/// with d = c x the receiver clock drift. False without Doppler, ephemeris or frequency.
+/// with d = c x the receiver clock drift, from the satellite state the position fix evaluated
+/// (u.sat_tx_*). False without Doppler, that state or the signal's frequency.
 struct RangeRate {
   Eigen::Vector3d h_v = Eigen::Vector3d::Zero();
   double y_mps = kNaN;  ///< measured range rate less the satellite's motion and clock drift
   double var_m2ps2 = kNaN;
 };
-bool range_rate_row(const SatObs &obs, const SatUse &u, const NavContext &nav, const GpsTime &t,
-                    const Eigen::Vector3d &r, const SppConfig &cfg, RangeRate &out);
+bool range_rate_row(const SatObs &obs, const SatUse &u, const Eigen::Vector3d &r,
+                    const SppConfig &cfg, RangeRate &out);
 
 /// The velocity at the fix sol (its position and used satellites) from the epoch's Doppler.
 /// Doppler sigma: cfg.doppler_sigma_mps at 45 dB-Hz, growing as 1/sqrt(C/N0) below it (or as
@@ -50,7 +51,7 @@ bool range_rate_row(const SatObs &obs, const SatUse &u, const NavContext &nav, c
 /// fix's (cfg.chi2_alpha). Aid rows enter when the position fix was aided, or when the Doppler
 /// rows alone leave the four unknowns undetermined. Not ok without a position or with fewer
 /// than four rows.
-VelocityFix solve_velocity(const ObsEpoch &epoch, const Solution &sol, const NavContext &nav,
-                           const SppConfig &cfg, const VelocityAid *aid = nullptr);
+VelocityFix solve_velocity(const ObsEpoch &epoch, const Solution &sol, const SppConfig &cfg,
+                           const VelocityAid *aid = nullptr);
 
 }  // namespace apvt
