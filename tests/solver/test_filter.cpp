@@ -195,6 +195,10 @@ void clock_jitter_is_carried(void **) {
       if (k >= 20) keep_two_highest(sc.epoch, sc.nav);
       Solution out;
       if (!f.step(sc.epoch, sc.nav, nullptr, snap, out)) continue;
+      if (k < 20) continue;
+      // The clock was last seen at k = 19 (four and more satellites): aided fixes say how long
+      // ago (they said 0 when every code update counted).
+      assert_near(out.clock_age_s, 10.0 * (k - 19), 1e-9);
       if (k < 25) continue;
       assert_int_equal(out.n_sats, 2);
       const Eigen::Vector3d e = out.position_m - kTruth;

@@ -235,7 +235,7 @@ void NavFilter::start(const Solution &s) {
   P_(kHbRate, kHbRate) = std::pow(8.3 / 10800.0, 2);
   hb_init_ = false;
   t_ = s.time;
-  last_update_ = s.time;
+  last_update_ = last_clock_fix_ = s.time;
   init_ = true;
 }
 
@@ -509,6 +509,7 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
     for (size_t k = 0; k < idx.size(); ++k) rv(k) = meas[idx[k]].var;
     K = kalman_update(x_, P_, H, nu, rv);
     if (n_code > 0) last_update_ = epoch.time;
+    if (n_code >= 4) last_clock_fix_ = epoch.time;
   }
 
   // A filter whose own innovations fail and that left the snapshot far behind has diverged:
@@ -571,7 +572,8 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
     out.mode = SolutionMode::None;
   if (aided) {
     out.flags |= kFlagClockPredicted;
-    out.clock_age_s = epoch.time - last_update_;
+    // As the snapshot's: the time since the clock was last determined by the ranges alone.
+    out.clock_age_s = epoch.time - last_clock_fix_;
     if (hb_init_) out.flags |= kFlagBaroAided;
   }
   if (hb_init_) {

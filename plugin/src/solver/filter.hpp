@@ -156,7 +156,8 @@ class NavFilter {
   MetSample baro_ref_;  // the first sample: heights are relative to its level
   bool hb_init_ = false;
   std::vector<MetSample> baro_pending_;
-  GpsTime last_update_;
+  GpsTime last_update_;     // the last code update: how long the filter has coasted
+  GpsTime last_clock_fix_;  // the last with four code rows: the clock seen, not predicted
   double last_nis_ = kNaN;
   int last_dof_ = 0;
 };
