@@ -406,12 +406,12 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
     // again (after the mask changes) starts close.
     if (!f.sys_used[0]) f.clock_m[0] = f.clock_m[1];
     if (!f.sys_used[1]) f.clock_m[1] = f.clock_m[0];
-    f.cov = ldlt.solve(Eigen::MatrixXd::Identity(n, n));
-    f.H = H;
-    f.w = w;
     f.chi2 = 0;
     for (int k = 0; k < m; ++k) f.chi2 += v(k) * v(k) * w(k);
     f.ok = true;
+    f.cov = ldlt.solve(Eigen::MatrixXd::Identity(n, n));
+    f.H = std::move(H);
+    f.w = std::move(w);
     if (dx.norm() < cfg.convergence_m) {
       // The residuals above were taken before this (negligible) step: recompute them at the
       // final point so the residual test and the report describe the solution itself.
@@ -426,8 +426,8 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
   return f;
 }
 
-Dops compute_dops(const Fit &f, const std::vector<Candidate> &cands) {
-  const Eigen::Matrix3d R = enu_frame(f.x).rotation;
+// R: ECEF to ENU at the fix.
+Dops compute_dops(const Fit &f, const std::vector<Candidate> &cands, const Eigen::Matrix3d &R) {
   std::vector<Eigen::Vector3d> los;
   std::vector<int> slot;
   for (const Row &r : f.rows) {
@@ -737,12 +737,15 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
   // FULL first: when it is good it is the answer, and the reference the aiding trusts.
   Attempt chosen;
   bool have = false, full_good = false;
+  Dops full_dops;
+  Eigen::Matrix3d full_R = Eigen::Matrix3d::Identity();
   if (mode_allowed(SolutionMode::Full, cfg, aid)) {
     chosen = attempt_mode(cands, SolutionMode::Full, x0, aid, epoch, nav, cfg, met, sol);
     have = chosen.fit.ok;
     if (chosen.usable()) {
-      const Dops d = compute_dops(chosen.fit, cands);
-      full_good = d.pdop <= cfg.max_pdop && d.gdop <= cfg.max_gdop;
+      full_R = enu_frame(chosen.fit.x).rotation;
+      full_dops = compute_dops(chosen.fit, cands, full_R);
+      full_good = full_dops.pdop <= cfg.max_pdop && full_dops.gdop <= cfg.max_gdop;
     }
   }
   if (!full_good) {
@@ -793,7 +796,9 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
     u.residual_m = r.residual_m;
     u.sigma_m = std::sqrt(r.var_m2);
   }
-  sol.dop = compute_dops(fit, cands);
+  // A good FULL fix is the answer as it was checked: its frame and DOPs are already known.
+  const Eigen::Matrix3d R = full_good ? full_R : enu_frame(fit.x).rotation;
+  sol.dop = full_good ? full_dops : compute_dops(fit, cands, R);
   if (fit.spec.clock) {
     sol.flags |= kFlagClockPredicted;
     sol.clock_age_s = aid->clock_age_s;
@@ -810,7 +815,6 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
   // Protection levels from the position covariance (which carries the aiding variances):
   // vertical two-sided normal tail; horizontal from the error ellipse's major axis with the
   // Rayleigh tail exp(-k^2/2), conservative for any ellipse.
-  const Eigen::Matrix3d R = enu_frame(fit.x).rotation;
   const Eigen::Matrix3d Q = R * sol.covariance_m2 * R.transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(Q.topLeftCorner<2, 2>());
   const double sigma_major = std::sqrt(std::max(0.0, es.eigenvalues()(1)));
