@@ -1,7 +1,8 @@
-// Decoding a bus message that nobody vouches for. The C++ code lcm-gen 1.5.3 generates
-// throws std::length_error from decode() when a string's length field is zero or negative
-// (it assigns length - 1 characters, as a size_t): one such datagram would end any program
-// that decodes it with a bare decode(). Found by fuzzing (tests/fuzz/regressions/lcm_*).
+// Decoding a bus message that nobody vouches for. The C++ code lcm-gen 1.5.3 generates threw
+// std::length_error from decode() when a string's length field was zero or negative (found
+// by fuzzing, tests/fuzz/regressions/lcm_*); the headers built here refuse such lengths
+// (lcm_types/checked_strings.cmake). The node still catches what decode() may throw (a
+// failed allocation): one datagram must never end it.
 #pragma once
 
 #include <cstddef>

@@ -196,6 +196,8 @@ static void input_validation(void **state) {
   bad_alpha[2] = INFINITY;
   assert_int_equal(apvt_set_klobuchar(eng, APVT_SYS_GPS, bad_alpha, beta), APVT_ERR_ARGUMENT);
   assert_int_equal(apvt_set_klobuchar(eng, APVT_SYS_GLO, alpha, beta), APVT_ERR_ARGUMENT);
+  assert_int_equal(apvt_set_klobuchar(eng, 200, alpha, beta), APVT_ERR_ARGUMENT);
+  assert_int_equal(apvt_set_klobuchar(eng, -1, alpha, beta), APVT_ERR_ARGUMENT);
 
   /* Samples the conditioner declines are data (REJECTED); a bad time tag is a bad call. */
   assert_int_equal(apvt_add_baro_sample(eng, 2111, 345600.0, NAN, 288.0), APVT_ERR_REJECTED);

@@ -99,10 +99,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       case 3: {
         uint8_t sys;
         double a[4], b[4];
-        if (in.take(sys) && in.take(a) && in.take(b))
-          // 0-7, the values C++ allows this enum: a C caller may pass any int, which the C++
-          // side cannot even read without undefined behaviour (README.md, findings).
-          apvt_set_klobuchar(engine, static_cast<apvt_system>(sys % 8), a, b);
+        if (in.take(sys) && in.take(a) && in.take(b)) apvt_set_klobuchar(engine, sys, a, b);
         break;
       }
     }

@@ -222,8 +222,11 @@ apvt_status apvt_create(const apvt_config *cfg, apvt_engine **out);
 void apvt_destroy(apvt_engine *engine);
 
 apvt_status apvt_add_ephemeris(apvt_engine *engine, const apvt_ephemeris *eph);
-/* Klobuchar parameters for a system (APVT_SYS_GPS or APVT_SYS_BDS), as broadcast. */
-apvt_status apvt_set_klobuchar(apvt_engine *engine, apvt_system system, const double alpha[4],
+/* Klobuchar parameters for a system (APVT_SYS_GPS or APVT_SYS_BDS), as broadcast. The system
+ * is an int holding an apvt_system value, as the structs' uint8_t fields hold it: any other
+ * value is APVT_ERR_ARGUMENT (an enum parameter would make such a value undefined behaviour
+ * on the C++ side before it could be checked). */
+apvt_status apvt_set_klobuchar(apvt_engine *engine, int32_t system, const double alpha[4],
                                const double beta[4]);
 
 /* One barometer sample (time in GPS week / seconds of week, pressure [Pa], temperature [K];

@@ -171,7 +171,7 @@ apvt_status apvt_add_ephemeris(apvt_engine *e, const apvt_ephemeris *in) {
   });
 }
 
-apvt_status apvt_set_klobuchar(apvt_engine *e, apvt_system sys, const double alpha[4],
+apvt_status apvt_set_klobuchar(apvt_engine *e, int32_t sys, const double alpha[4],
                                const double beta[4]) {
   return apvt::guarded("apvt_set_klobuchar", [&]() -> apvt_status {
     if (!e || !alpha || !beta) return APVT_ERR_ARGUMENT;
