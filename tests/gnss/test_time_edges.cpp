@@ -179,10 +179,25 @@ void bds_orbit_across_both_week_boundaries(void **) {
   assert_non_null(store.select(e.sat, gps_from_bdt(w + 1, 6.0)));
 }
 
+// Offsets of no time or of millennia: the week count is not converted (undefined behaviour
+// for NaN and beyond INT_MAX), the seconds are NaN and the week is left as it was.
+void offsets_without_a_week(void **) {
+  const GpsTime t{2111, 345600.0};
+  for (double dt : {std::nan(""), HUGE_VAL, -HUGE_VAL, 1e300, -1e300, 1e6 * 604800.0}) {
+    const GpsTime r = t + dt;
+    assert_int_equal(r.week, 2111);
+    assert_true(std::isnan(r.tow_s));
+  }
+  const GpsTime r = t + 999999.0 * 604800.0;
+  assert_int_equal(r.week, 2111 + 999999);
+  assert_near(r.tow_s, 345600.0, 1e-3);
+}
+
 }  // namespace
 
 int main() {
   const struct CMUnitTest tests[] = {
+      cmocka_unit_test(offsets_without_a_week),
       cmocka_unit_test(rollover_weeks_on_the_calendar),
       cmocka_unit_test(bdt_week_boundary),
       cmocka_unit_test(gps_minus_utc_across_the_2016_leap_second),

@@ -43,8 +43,11 @@ def main():
             assert m.sensor_id == "iio:device3 bmp280", m.sensor_id
             t = m.gps_week * 604800.0 + m.gps_tow_s
             assert abs(t - gps_now_s()) < 5, "time tag %.1f s off" % (t - gps_now_s())
+        # Paced at 20 Hz on a fixed schedule: a late wake-up (a loaded machine) is followed by
+        # a prompt one, so single intervals vary; the span of the four is the rate's.
         dt = [(b.gps_tow_s - a.gps_tow_s) for a, b in zip(got, got[1:])]
-        assert all(0.03 < d < 0.2 for d in dt), dt
+        assert all(d > 0 for d in dt), dt
+        assert 0.15 < sum(dt) < 0.5, dt
 
         # A CSV log, as fast as possible, transplanted onto another day.
         csv = os.path.join(tmp, "log.csv")

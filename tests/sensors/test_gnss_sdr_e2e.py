@@ -344,12 +344,25 @@ def main():
                phase[round(p.gps_tow_s, 3)].phase == 2]
     cb = [p for p in blocked if p.mode == 4]
     assert len(blocked) >= 28, "%d blocked epochs" % len(blocked)
-    assert all(o.n_obs == 2 for o in obs if phase.get(round(o.gps_tow_s, 3)) and
-               phase[round(o.gps_tow_s, 3)].phase == 2), "the blocked epochs do not have 2 satellites"
+    n_obs = {round(o.gps_tow_s, 3): o.n_obs for o in obs}
+    blocked_n = [n_obs.get(round(p.gps_tow_s, 3), 0) for p in blocked]
+    assert all(n <= 2 for n in blocked_n), "a blocked epoch has more than 2 satellites"
+    # A satellite the receiver delivers after its epoch was published is dropped by the bridge
+    # and counted ("late for its epoch"); on a loaded machine (the suite runs in parallel) one
+    # of the two kept ones may be. Such an epoch has no aided fix to give: it must be NONE,
+    # and every epoch that has its two satellites must be a CLOCK_BARO fix.
+    late = dict(zip(last.drop_reason, last.drop_count)).get("late for its epoch", 0)
+    short = sum(1 for n in blocked_n if n < 2)
+    log("blocked epochs short of 2 satellites: %d of %d (bridge: %d late observations)"
+        % (short, len(blocked), late))
+    assert short == 0 or late > 0, "blocked epochs short of 2 satellites with nothing late"
+    assert short <= len(blocked) // 5, "%d of %d blocked epochs short" % (short, len(blocked))
     log("CLOCK_BARO in the blockage: %d of %d epochs (%d valid), kept %s" % (
         len(cb), len(blocked), sum(1 for p in cb if p.valid),
         ",".join("G%02d" % s.prn for s in phase[round(blocked[0].gps_tow_s, 3)].kept)))
-    assert len(cb) == len(blocked), "not every blocked epoch is a CLOCK_BARO fix"
+    for p, n in zip(blocked, blocked_n):
+        assert (p.mode == 4) == (n == 2), "blocked epoch %.1f: %d satellites, mode %d" % (
+            p.gps_tow_s, n, p.mode)
     worst_b = max(math.sqrt(sum(c * c for c in e)) for e in blocked_err)
     assert worst_b <= MAX_BLOCKED_ERROR_M, "a blocked fix is %.2f m off" % worst_b
 

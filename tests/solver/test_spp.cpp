@@ -131,6 +131,19 @@ static void test_non_finite_satellite_is_dropped(void **) {
     assert_near((s.position_m - kTruth).norm(), 0.0, 1e-3);
     assert_true(s.covariance_m2.allFinite());
   }
+  // A clock polynomial that overflows (af2 1e300 s/s^2, every field finite): the clock is
+  // not a number, and the transmission time taken from it was undefined behaviour (a NaN week
+  // count, found by fuzz_lcm_ephemeris).
+  {
+    const NavContext bad_clock = nav_with(sc, 2, [](Ephemeris &e) {
+      e.af2_sps2 = 1e300;
+      e.toc = e.toc - 7000.0;
+    });
+    s = solve_spp(sc.epoch, bad_clock, sc.cfg, kTruth);
+    assert_int_equal(static_cast<int>(s.mode), static_cast<int>(SolutionMode::Full));
+    assert_string_equal(s.sats[2].reject, "satellite clock not plausible");
+    assert_near((s.position_m - kTruth).norm(), 0.0, 1e-3);
+  }
   // Through the engine, epoch after epoch.
   EngineConfig c;
   c.spp.iono = IonoModel::None;

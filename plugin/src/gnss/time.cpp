@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace apvt {
 
@@ -38,6 +39,13 @@ constexpr long kGpsEpochDays = days_from_civil(1980, 1, 6);
 GpsTime GpsTime::operator+(double dt_s) const {
   GpsTime r{week, tow_s + dt_s};
   const double w = std::floor(r.tow_s / kSecondsPerWeek);
+  // An offset of no time (NaN) or of millennia has no week to give: the seconds become NaN,
+  // which every ordering and range check refuses, instead of an int conversion that is
+  // undefined behaviour.
+  if (!(std::fabs(w) < 1e6)) {
+    r.tow_s = std::numeric_limits<double>::quiet_NaN();
+    return r;
+  }
   r.week += static_cast<int>(w);
   r.tow_s -= w * kSecondsPerWeek;
   return r;

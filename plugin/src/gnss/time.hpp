@@ -19,6 +19,7 @@ struct GpsTime {
   double operator-(const GpsTime &b) const {
     return (week - b.week) * kSecondsPerWeek + (tow_s - b.tow_s);
   }
+  /// Week carried; an offset that is NaN or beyond a million weeks gives NaN seconds.
   GpsTime operator+(double dt_s) const;
   GpsTime operator-(double dt_s) const { return *this + (-dt_s); }
   bool operator<(const GpsTime &b) const { return (*this - b) < 0.0; }

@@ -668,9 +668,18 @@ std::vector<Candidate> candidates(const ObsEpoch &epoch, const NavContext &nav,
       sol.sats.push_back(u);
       continue;
     }
-    // Transmission time: receiver time minus flight time, then the satellite clock.
+    // Transmission time: receiver time minus flight time, then the satellite clock. Satellite
+    // clocks are kept within a millisecond of system time; a record whose polynomial gives
+    // seconds (or overflows) describes no satellite.
     GpsTime t_tx = epoch.time - u.pseudorange_m / kSpeedOfLight_mps;
-    t_tx = t_tx - sat_clock_s(*eph, t_tx);
+    const double dts_s = sat_clock_s(*eph, t_tx);
+    if (!(std::fabs(dts_s) < 1.0)) {
+      // NaN: the orbit's relativistic term already failed; else the polynomial itself.
+      u.reject = std::isnan(dts_s) ? "ephemeris not evaluable" : "satellite clock not plausible";
+      sol.sats.push_back(u);
+      continue;
+    }
+    t_tx = t_tx - dts_s;
     SatState st;
     if (!sat_state(*eph, t_tx, st)) {
       u.reject = "ephemeris not evaluable";
