@@ -87,6 +87,19 @@ void a_faulty_doppler_is_excluded(void **) {
   assert_true((v.velocity_mps - kVelocity).norm() < 5e-4);
 }
 
+// A Doppler no receiver can measure (1e256 Hz, finite: found by fuzz_solve, where it
+// overflowed the filter's state to a fix with a NaN position) is no measurement at all.
+void an_impossible_doppler_is_not_a_row(void **) {
+  Scenario sc = moving();
+  for (ObsValue &o : sc.epoch.sats[1].values)
+    if (o.code[0] == 'D') o.value = -1.31e256;
+  const Solution sol = solve_spp(sc.epoch, sc.nav, sc.cfg, Eigen::Vector3d::Zero());
+  const VelocityFix v = solve_velocity(sc.epoch, sol, sc.cfg);
+  assert_true(v.ok);
+  assert_int_equal(v.n_doppler, sol.n_sats - 1);
+  assert_true((v.velocity_mps - kVelocity).norm() < 5e-4);
+}
+
 void two_satellites_with_the_aids(void **) {
   Scenario sc = moving();
   Solution sol = solve_spp(sc.epoch, sc.nav, sc.cfg, Eigen::Vector3d::Zero());
@@ -153,6 +166,7 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(full_geometry),
       cmocka_unit_test(a_faulty_doppler_is_excluded),
+      cmocka_unit_test(an_impossible_doppler_is_not_a_row),
       cmocka_unit_test(two_satellites_with_the_aids),
       cmocka_unit_test(barometric_vertical_rate),
   };

@@ -525,6 +525,13 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
     }
   }
 
+  // A state that is no longer a number (a measurement that slipped past every check) must not
+  // become a fix: the filter starts again from the next good snapshot.
+  if (!x_.allFinite() || !P_.allFinite()) {
+    init_ = false;
+    return false;
+  }
+
   // The solution.
   out.position_m = position();
   out.covariance_m2 = P_.block<3, 3>(kR, kR);

@@ -55,7 +55,11 @@ bool range_rate_row(const SatObs &obs, const SatUse &u, const Eigen::Vector3d &r
   char dcode[4] = {'D', u.code[1], u.code[2], 0}, scode[4] = {'S', u.code[1], u.code[2], 0};
   const double doppler_hz = obs.get(dcode);
   const double f = code_frequency_hz(u.sat.sys, u.code.data());
-  if (!std::isfinite(doppler_hz) || !(f > 0)) return false;
+  // Satellite motion (< 1 km/s along the line of sight), a vehicle and a crystal's drift
+  // (10 ppm: 3 km/s) stay far inside 100 kHz at L1; beyond it the value is no Doppler (and a
+  // huge one would swamp the state it updates).
+  constexpr double kMaxDoppler_hz = 1e5;
+  if (!(std::fabs(doppler_hz) < kMaxDoppler_hz) || !(f > 0)) return false;
   if (!std::isfinite(u.sat_clock_drift_sps)) return false;  // no orbit evaluated for it
   SatState st;
   st.position_m = u.sat_tx_position_m;
