@@ -70,7 +70,6 @@ double gamma_q(double a, double x) {
   return std::exp(-x + a * std::log(x) - lg) * h;
 }
 
-// A measurement that survived the per-satellite checks, with what is fixed for the epoch.
 // What linearise derives from the receiver position through the satellite's direction: the
 // pointing and the atmosphere along it. Both change by less than 2e-5 m per metre the receiver
 // moves (at 5 deg elevation the troposphere's mapping slope, 300 m/rad, times the 1/20000 km
@@ -86,6 +85,7 @@ struct Pointing {
   double az_rad = 0, el_rad = 0, iono_m = 0, tropo_m = 0;
 };
 
+// A measurement that survived the per-satellite checks, with what is fixed for the epoch.
 struct Candidate {
   size_t use_index;  // into Solution::sats
   int sys_slot;      // 0 = GPS, 1 = BDS
@@ -158,6 +158,34 @@ struct Geometry {
   EnuFrame frame;  // once per linearisation: every satellite's azimuth and elevation use it
 };
 
+// The pointing and atmosphere of line of sight los from the receiver at frame (below the
+// mask only the pointing: the satellite is rejected there).
+Pointing point(const Candidate &c, const Eigen::Vector3d &x, const EnuFrame &frame,
+               const Eigen::Vector3d &los, const ObsEpoch &epoch, const NavContext &nav,
+               const SppConfig &cfg, const MetSample *met) {
+  Pointing p{true, x, 0, M_PI / 2, 0, 0};
+  azimuth_elevation(frame, los, p.az_rad, p.el_rad);
+  if (!(p.el_rad >= cfg.elevation_mask_rad)) return p;
+  if (cfg.iono == IonoModel::Klobuchar) {
+    if (c.sys_slot == 1 && nav.bds_iono.valid) {
+      const GpsTime bdt = epoch.time + kBdtMinusGpst_s;
+      const double r = kFreqBdsB1I_hz / c.freq_hz;
+      p.iono_m = klobuchar_bds_m(nav.bds_iono, frame.geo, p.az_rad, p.el_rad, bdt.tow_s) * r * r;
+    } else {
+      const double r = kFreqGpsL1_hz / c.freq_hz;
+      p.iono_m =
+          klobuchar_gps_m(nav.gps_iono, frame.geo, p.az_rad, p.el_rad, epoch.time.tow_s) * r * r;
+    }
+  }
+  if (cfg.tropo == TropoModel::Saastamoinen) {
+    p.tropo_m =
+        met ? saastamoinen_m(frame.geo, p.el_rad, met->pressure_pa, met->temperature_k,
+                             std::isfinite(met->humidity_pct) ? met->humidity_pct / 100.0 : 0.7)
+            : saastamoinen_m(frame.geo, p.el_rad);
+  }
+  return p;
+}
+
 // One linearisation at x: residuals, line-of-sight vectors and variances of every candidate
 // that passes the elevation mask (the mask needs a position, so the first iterations from the
 // Earth's centre use every candidate, as any cold-start solver must).
@@ -190,28 +218,7 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
       if (!(p.set && (x - p.at_m).squaredNorm() < kPointingReuse_m * kPointingReuse_m)) {
         if (!have_frame) g.frame = enu_frame(x);
         have_frame = true;
-        p = Pointing{true, x, 0, M_PI / 2, 0, 0};
-        azimuth_elevation(g.frame, los, p.az_rad, p.el_rad);
-        if (cfg.iono == IonoModel::Klobuchar && p.el_rad >= cfg.elevation_mask_rad) {
-          if (c.sys_slot == 1 && nav.bds_iono.valid) {
-            const GpsTime bdt = epoch.time + kBdtMinusGpst_s;
-            const double r = kFreqBdsB1I_hz / c.freq_hz;
-            p.iono_m = klobuchar_bds_m(nav.bds_iono, g.frame.geo, p.az_rad, p.el_rad, bdt.tow_s) * r * r;
-          } else {
-            const double r = kFreqGpsL1_hz / c.freq_hz;
-            p.iono_m =
-                klobuchar_gps_m(nav.gps_iono, g.frame.geo, p.az_rad, p.el_rad, epoch.time.tow_s) *
-                r * r;
-          }
-        }
-        if (cfg.tropo == TropoModel::Saastamoinen && p.el_rad >= cfg.elevation_mask_rad) {
-          p.tropo_m = met ? saastamoinen_m(g.frame.geo, p.el_rad, met->pressure_pa,
-                                           met->temperature_k,
-                                           std::isfinite(met->humidity_pct)
-                                               ? met->humidity_pct / 100.0
-                                               : 0.7)
-                          : saastamoinen_m(g.frame.geo, p.el_rad);
-        }
+        p = point(c, x, g.frame, los, epoch, nav, cfg, met);
       }
       az = p.az_rad;
       el = p.el_rad;
