@@ -768,10 +768,11 @@ std::vector<std::string> Bridge::scenario_lines() const {
     if (!w.chosen) continue;
     std::string kept;
     for (const SatId &s : w.kept) kept += (kept.empty() ? "" : ",") + apvt::sat_name(s);
-    char b[160];
-    std::snprintf(b, sizeof b, "window %d: blocked from %s, kept %s (min elevation %.1f deg)",
-                  w.index, apvt::format_civil(w.block_start, 1).c_str(), kept.c_str(),
-                  w.min_elevation_deg);
+    char b[200];
+    std::snprintf(b, sizeof b,
+                  "window %d: blocked from %s, kept %s from %s (min elevation %.1f deg)", w.index,
+                  apvt::format_civil(w.block_start, 1).c_str(), kept.c_str(),
+                  apvt::format_civil(w.chosen_at, 1).c_str(), w.min_elevation_deg);
     out.push_back(b);
   }
   return out;

@@ -112,8 +112,45 @@ static void test_keep_choice(void **) {
   }
 }
 
+// A live stream's first blocked epoch can arrive short of channels: it keeps nothing and the
+// choice waits for an epoch that tracks two survivors, instead of emptying the whole window.
+static void test_choice_waits_for_two(void **) {
+  synthetic::Scenario sc = make(false);
+  SppConfig cfg;
+  ScenarioSpec s;
+  s.open_s = 60;
+  s.blocked_s = 600;
+  s.start_sod_s = std::fmod(kT.tow_s, 86400.0);
+  for (KeepPolicy keep : {KeepPolicy::Highest2, KeepPolicy::Best2, KeepPolicy::List}) {
+    s.keep = keep;
+    s.keep_list = {sc.epoch.sats[0].sat, sc.epoch.sats[1].sat};
+    apvt::Scenario scen(s, kT, kT + 3600.0);
+    int w;
+    ObsEpoch first = sc.epoch;
+    first.time = kT + 60.0;
+    // Highest2/Best2: one satellite is not a pair. List: none of the listed ones is tracked.
+    if (keep == KeepPolicy::List)
+      first.sats.erase(first.sats.begin(), first.sats.begin() + 2);
+    else
+      first.sats.resize(1);
+    assert_int_equal(static_cast<int>(scen.apply(first, w, sc.nav, cfg, kTruth)),
+                     static_cast<int>(Phase::Blocked));
+    assert_int_equal(static_cast<int>(first.sats.size()), 0);
+    assert_false(scen.windows()[0].chosen);
+    ObsEpoch next = sc.epoch;
+    next.time = kT + 61.0;
+    scen.apply(next, w, sc.nav, cfg, kTruth);
+    const ScenarioWindow &win = scen.windows()[0];
+    assert_true(win.chosen);
+    assert_int_equal(static_cast<int>(win.kept.size()), 2);
+    assert_int_equal(static_cast<int>(next.sats.size()), 2);
+    assert_true(win.chosen_at == next.time);
+  }
+}
+
 int main() {
   const struct CMUnitTest tests[] = {cmocka_unit_test(test_parse), cmocka_unit_test(test_windows),
-                                     cmocka_unit_test(test_keep_choice)};
+                                     cmocka_unit_test(test_keep_choice),
+                                     cmocka_unit_test(test_choice_waits_for_two)};
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -172,7 +172,6 @@ Phase Scenario::phase_at(const GpsTime &t, int &window) const {
 
 void Scenario::choose(ScenarioWindow &w, const ObsEpoch &epoch, const NavContext &nav,
                       const SppConfig &cfg, const Eigen::Vector3d &pos) {
-  w.chosen = true;
   const Geodetic g = geodetic_from_ecef(pos);
   const Eigen::Matrix3d R = enu_rotation(g);
   const int n_samples = std::max(2, static_cast<int>(spec_.blocked_s / 60.0) + 1);
@@ -242,6 +241,8 @@ void Scenario::choose(ScenarioWindow &w, const ObsEpoch &epoch, const NavContext
     }
     w.min_elevation_deg = min_el * 180.0 / M_PI;
     w.mean_aided_pdop = mean_pdop_of(set);
+    w.chosen = true;
+    w.chosen_at = epoch.time;
     return;
   }
   int ia = -1, ib = -1;
@@ -267,8 +268,10 @@ void Scenario::choose(ScenarioWindow &w, const ObsEpoch &epoch, const NavContext
       ib = order[1];
     }
   }
-  if (ia < 0) return;  // fewer than two survivors: the blocked phase keeps nothing
+  if (ia < 0) return;  // fewer than two survivors: this epoch keeps nothing, the next one chooses
   w.kept = {tracks[ia].sat, tracks[ib].sat};
+  w.chosen = true;
+  w.chosen_at = epoch.time;
   w.min_elevation_deg = std::min(tracks[ia].min_el, tracks[ib].min_el) * 180.0 / M_PI;
   w.mean_aided_pdop = mean_pdop(tracks[ia], tracks[ib]);
 }

@@ -45,8 +45,9 @@ const char *phase_name(Phase p);
 struct ScenarioWindow {
   int index = 0;
   GpsTime open_start, block_start, block_end;
-  std::vector<SatId> kept;  ///< chosen at block start (empty until then)
+  std::vector<SatId> kept;  ///< empty until chosen
   bool chosen = false;
+  GpsTime chosen_at;  ///< the blocked epoch the kept satellites were chosen at
   double min_elevation_deg = kNaN;  ///< of the kept pair over the blocked phase
   double mean_aided_pdop = kNaN;    ///< CLOCK_BARO geometry of the kept pair
 };
@@ -62,9 +63,11 @@ class Scenario {
   Phase phase_at(const GpsTime &t, int &window) const;
 
   /// Applies the blockage to an epoch: during a blocked phase only the kept satellites
-  /// remain. The pair is chosen at the first blocked epoch from what is tracked then
-  /// (satellites with the selected code), looking ahead with the ephemerides over the whole
-  /// blocked phase. Returns the phase; `window` is set as in phase_at.
+  /// remain. The pair is chosen at the first blocked epoch that tracks two survivors
+  /// (satellites with the selected code that stay above the mask, looked ahead with the
+  /// ephemerides over the whole blocked phase); blocked epochs before it keep nothing. A
+  /// live stream's epoch can arrive short of channels, and one such epoch must not empty the
+  /// whole window. Returns the phase; `window` is set as in phase_at.
   Phase apply(ObsEpoch &epoch, int &window, const NavContext &nav, const SppConfig &cfg,
               const Eigen::Vector3d &position_m);
 
