@@ -33,10 +33,19 @@ static void test_numbers_as_printf(void **) {
   std::uniform_real_distribution<double> mag(-12, 8);
   const double special[] = {0.0,     -0.0,     -4e-5,  4.9999e-5, 0.00005, 0.00015, 1e300,
                             -1e-300, 2.5e-4,   1234.5, -0.5e-3,   kNaN,    INFINITY};
-  for (int i = 0; i < 4000; ++i) {
-    const double v = i < 13 ? special[i]
-                            : ((rng() & 1) ? -1 : 1) * std::pow(10.0, mag(rng)) *
-                                  std::uniform_real_distribution<double>(1, 10)(rng);
+  // Past 4000: values next to a half in the last printed digit of 3, 4 or 9 decimals (n + 0.5
+  // scaled, whose binary value lies just above or below the half), the writer's hard case.
+  std::uniform_int_distribution<int64_t> whole(0, 99999999999);
+  const double scale[] = {1e3, 1e4, 1e9};
+  for (int i = 0; i < 200000; ++i) {
+    const double v =
+        i < 13     ? special[i]
+        : i < 4000 ? ((rng() & 1) ? -1 : 1) * std::pow(10.0, mag(rng)) *
+                         std::uniform_real_distribution<double>(1, 10)(rng)
+                   : ((rng() & 1) ? -1 : 1) *
+                         (static_cast<double>(whole(rng) >> (rng() % 40)) + 0.5 +
+                          std::uniform_real_distribution<double>(-0.02, 0.02)(rng)) /
+                         scale[i % 3];
     csv::Record r;
     r.time.week = 2112;
     r.time.tow_s = 345600.0005 + i;

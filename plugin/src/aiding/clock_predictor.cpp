@@ -392,8 +392,10 @@ ClockSeries make_series(std::vector<ClockSample> samples, double tau0_s) {
                                [](const ClockSample &c) { return !finite(c.bias_m); }),
                 samples.end());
   if (samples.empty()) return s;
-  std::sort(samples.begin(), samples.end(),
-            [](const ClockSample &a, const ClockSample &b) { return a.t < b.t; });
+  // The engine's log arrives in time order: checked in one pass, sorted only when it is not.
+  const auto earlier = [](const ClockSample &a, const ClockSample &b) { return a.t < b.t; };
+  if (!std::is_sorted(samples.begin(), samples.end(), earlier))
+    std::stable_sort(samples.begin(), samples.end(), earlier);
   if (!(tau0_s > 0)) {
     std::vector<double> d;
     for (size_t i = 1; i < samples.size(); ++i) {

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstring>
+#include <utility>
 #include <vector>
 
 #include "gnss/corrections.hpp"
@@ -34,7 +35,7 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &r
       const double f_hz = code_frequency_hz(so.sat.sys, carrier);
       for (const ObsValue &v : so.values) {
         // A loss-of-lock mark means the carrier cannot be differenced with the last epoch.
-        if (std::strcmp(v.code.data(), carrier) || !std::isfinite(v.value) || v.value == 0.0 ||
+        if (!has_code(v, carrier) || !std::isfinite(v.value) || v.value == 0.0 ||
             (v.lli & 1u) || f_hz <= 0)
           continue;
         now[u.sat] = {v.value * kSpeedOfLight_mps / f_hz, u.sat_position_m, u.sat_clock_m, u.iono_m,
@@ -72,19 +73,30 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &r
   prev_ = std::move(now);
   if (!chained) return false;
   // y = -los . dx + dclock: solve, then drop the worst satellite while it looks like a slip.
-  while (static_cast<int>(obs.size()) >= cfg_.min_sats) {
+  // Matrices sized for a multi-GNSS epoch live on the stack (this runs every epoch); a larger
+  // one takes the heap.
+  constexpr int kStackRows = 64;
+  auto fit = [&](auto A, auto y, int &worst) -> std::pair<Eigen::Vector4d, double> {
     const int n = static_cast<int>(obs.size());
-    Eigen::MatrixXd A(n, 4);
-    Eigen::VectorXd y(n);
     for (int i = 0; i < n; ++i) {
       A.row(i) << -obs[i].los.transpose(), 1.0;
       y(i) = obs[i].y;
     }
     const Eigen::Vector4d x = A.colPivHouseholderQr().solve(y);
-    const Eigen::VectorXd r = y - A * x;
+    y -= A * x;  // the residuals
+    y.cwiseAbs().maxCoeff(&worst);
+    return {x, std::fabs(y(worst))};
+  };
+  while (static_cast<int>(obs.size()) >= cfg_.min_sats) {
+    const int n = static_cast<int>(obs.size());
     int worst = 0;
-    r.cwiseAbs().maxCoeff(&worst);
-    if (std::fabs(r(worst)) <= cfg_.max_residual_m) {
+    using StackA = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::ColMajor, kStackRows, 4>;
+    using StackY = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kStackRows, 1>;
+    const std::pair<Eigen::Vector4d, double> xr =
+        n <= kStackRows ? fit(StackA(n, 4), StackY(n), worst)
+                        : fit(Eigen::MatrixXd(n, 4), Eigen::VectorXd(n), worst);
+    const Eigen::Vector4d &x = xr.first;
+    if (xr.second <= cfg_.max_residual_m) {
       delta_m = x.head<3>();
       return true;
     }

@@ -21,8 +21,8 @@ void CarrierSmoother::apply(ObsEpoch &epoch, const SignalSelection &signals) {
     ObsValue *code_value = nullptr;
     const ObsValue *carrier_value = nullptr;
     for (ObsValue &v : so.values) {  // the first of each, as select_code and get() read
-      if (!code_value && !std::strcmp(v.code.data(), code_name.c_str())) code_value = &v;
-      if (!carrier_value && !std::strcmp(v.code.data(), carrier)) carrier_value = &v;
+      if (!code_value && has_code(v, code_name.c_str())) code_value = &v;
+      if (!carrier_value && has_code(v, carrier)) carrier_value = &v;
     }
     const auto key = std::make_pair(so.sat, code_name);
     const double f_hz = code_frequency_hz(so.sat.sys, carrier);

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 
@@ -28,8 +29,41 @@ std::string num(double v, int prec) {
 // Appends v with `prec` decimals (nothing when not finite), then a comma. std::to_chars is
 // specified to give printf's "%.*f" text exactly, without printf's locale and format parsing
 // (a tenth of a whole-day run went to snprintf here).
+// Still a twentieth of a day's run, so most numbers take an integer path that gives the same
+// text: the scaled value a = |v| 10^prec is one rounding (at most 0.001 off below 1e13) from
+// the exact one, so rounding a to the nearest integer is the exact decimal rounding unless a
+// lies within 0.01 of a half; those, and larger values, go to to_chars.
+bool append_fixed_integer(std::string &o, double v, int prec) {
+  static constexpr double kScale[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+  static constexpr uint64_t kScaleInt[] = {1ull,      10ull,      100ull,      1000ull,
+                                           10000ull,  100000ull,  1000000ull,  10000000ull,
+                                           100000000ull, 1000000000ull};
+  if (prec < 0 || prec > 9) return false;
+  const double a = std::fabs(v) * kScale[prec];
+  if (!(a < 1e13)) return false;
+  const double whole = std::floor(a);
+  const double frac = a - whole;  // exact: a and its floor share the exponent range
+  if (std::fabs(frac - 0.5) < 0.01) return false;
+  const uint64_t q = static_cast<uint64_t>(whole) + (frac > 0.5 ? 1 : 0);
+  char b[40];
+  char *p = b;
+  if (std::signbit(v)) *p++ = '-';  // to_chars writes -0.0000 for a negative that rounds to 0
+  p = std::to_chars(p, b + sizeof b, q / kScaleInt[prec]).ptr;
+  if (prec > 0) {
+    *p++ = '.';
+    uint64_t f = q % kScaleInt[prec];
+    for (int k = prec - 1; k >= 0; --k) {
+      p[k] = static_cast<char>('0' + f % 10);
+      f /= 10;
+    }
+    p += prec;
+  }
+  o.append(b, p);
+  return true;
+}
+
 void add_num(std::string &o, double v, int prec) {
-  if (std::isfinite(v)) {
+  if (std::isfinite(v) && !append_fixed_integer(o, v, prec)) {
     char b[352];  // DBL_MAX in fixed notation has 309 digits, plus sign, point and decimals
     const auto r = std::to_chars(b, b + sizeof b, v, std::chars_format::fixed, prec);
     o.append(b, r.ptr);

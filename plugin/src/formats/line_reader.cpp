@@ -3,6 +3,7 @@
 #include <zlib.h>
 
 #include <cstring>
+#include <vector>
 
 namespace apvt {
 
@@ -12,7 +13,10 @@ struct LineReader::Impl {
   bool in_memory = false;
   std::string text;  // open_text(): the whole content, read from `at`
   size_t at = 0;
-  char buf[4096];
+  // File input: a chunk of decompressed (or plain) bytes, consumed from `pos`. Lines are cut
+  // here with memchr rather than by gzgets, which copies byte by byte into a short buffer.
+  std::vector<char> chunk = std::vector<char>(1 << 17);
+  size_t pos = 0, len = 0;
   ~Impl() {
     if (f) gzclose(f);
   }
@@ -65,12 +69,22 @@ bool LineReader::next(std::string &line) {
   }
   if (!impl_ || !impl_->f) return false;
   bool any = false;
-  // gzgets stops at the buffer size, so long RINEX 3 lines arrive in pieces.
-  while (gzgets(impl_->f, impl_->buf, sizeof impl_->buf)) {
+  for (;;) {
+    if (impl_->pos == impl_->len) {
+      const int n = gzread(impl_->f, impl_->chunk.data(), static_cast<unsigned>(impl_->chunk.size()));
+      if (n < 0) impl_->failed = true;
+      if (n <= 0) break;
+      impl_->pos = 0;
+      impl_->len = static_cast<size_t>(n);
+    }
+    const char *from = impl_->chunk.data() + impl_->pos;
+    const size_t avail = impl_->len - impl_->pos;
+    const void *nl = std::memchr(from, '\n', avail);
+    const size_t take = nl ? static_cast<size_t>(static_cast<const char *>(nl) - from) + 1 : avail;
+    line.append(from, take);
+    impl_->pos += take;
     any = true;
-    const size_t n = std::strlen(impl_->buf);
-    line.append(impl_->buf, n);
-    if (n > 0 && impl_->buf[n - 1] == '\n') break;
+    if (nl) break;
   }
   if (!any) {
     int err = Z_OK;

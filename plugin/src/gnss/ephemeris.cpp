@@ -346,6 +346,9 @@ const char *EphemerisStore::add(const Ephemeris &eph) {
   v.insert(pos, eph);
   double &mv = max_validity_s_[eph.sat];
   mv = std::max(mv, validity_s(eph));
+  const GpsTime expiry = eph.toe + validity_s(eph);
+  if (!have_expiry_ || expiry < first_expiry_) first_expiry_ = expiry;
+  have_expiry_ = true;
   if (have_now_ && v.size() > kMaxPerSatellite) {
     // Only a store asked in time order (a live one) is capped: an offline store holds its
     // whole file, days of it, before the first epoch. Farthest from now (the last epoch asked; before any, the newest toe): the least likely
@@ -363,11 +366,18 @@ const char *EphemerisStore::add(const Ephemeris &eph) {
 void EphemerisStore::forget_before(const GpsTime &t) {
   now_ = t;
   have_now_ = true;
+  if (have_expiry_ && t - first_expiry_ <= 0) return;  // NaN: sweep
+  have_expiry_ = false;
   for (auto it = by_sat_.begin(); it != by_sat_.end();) {
     std::vector<Ephemeris> &v = it->second;
     v.erase(std::remove_if(v.begin(), v.end(),
                            [&](const Ephemeris &e) { return t - e.toe > validity_s(e); }),
             v.end());
+    for (const Ephemeris &e : v) {
+      const GpsTime expiry = e.toe + validity_s(e);
+      if (!have_expiry_ || expiry < first_expiry_) first_expiry_ = expiry;
+      have_expiry_ = true;
+    }
     if (v.empty()) {
       max_validity_s_.erase(it->first);
       it = by_sat_.erase(it);

@@ -82,6 +82,10 @@ class EphemerisStore {
   std::map<SatId, double> max_validity_s_;          ///< bounds the scan in select()
   GpsTime now_;                                     ///< of the last forget_before()
   bool have_now_ = false;
+  // No record expires before this (toe + validity, the earliest stored): forget_before() is
+  // asked every epoch and sweeps only once one may have (records expire hours apart).
+  GpsTime first_expiry_;
+  bool have_expiry_ = false;
 };
 
 }  // namespace apvt

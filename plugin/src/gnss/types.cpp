@@ -43,7 +43,7 @@ std::string sat_name(const SatId &s) {
 
 double SatObs::get(const char *code) const {
   for (const ObsValue &v : values)
-    if (std::strcmp(v.code.data(), code) == 0) return v.value;
+    if (has_code(v, code)) return v.value;
   return kNaN;
 }
 

@@ -75,6 +75,15 @@ struct ObsValue {
   uint8_t ssi = 0;                       ///< signal strength indicator
 };
 
+/// strcmp(v.code.data(), code) == 0 without the library call: a code is at most three
+/// characters, and this comparison runs for every value of every satellite each epoch.
+inline bool has_code(const ObsValue &v, const char *code) {
+  const std::array<char, 4> &c = v.code;
+  return c[0] == code[0] &&
+         (!code[0] || (c[1] == code[1] &&
+                       (!code[1] || (c[2] == code[2] && (!code[2] || c[3] == code[3])))));
+}
+
 struct SatObs {
   SatId sat;
   std::vector<ObsValue> values;

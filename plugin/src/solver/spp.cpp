@@ -83,6 +83,7 @@ struct Pointing {
   bool set = false;
   Eigen::Vector3d at_m = Eigen::Vector3d::Zero();
   double az_rad = 0, el_rad = 0, iono_m = 0, tropo_m = 0;
+  double sin_el = 1;  // the variance model's, once per pointing rather than per iteration
 };
 
 // A measurement that survived the per-satellite checks, with what is fixed for the epoch.
@@ -140,11 +141,34 @@ double detectable_lambda(int dof, double x, double p_md) {
 }
 
 double detectable_lambda_search(int dof, double x, double p_md) {
-  double lo = 0, hi = 1.0;
-  while (noncentral_chi2_cdf(dof, hi, x) > p_md && hi < 1e6) hi *= 2;
-  for (int it = 0; it < 60; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (noncentral_chi2_cdf(dof, mid, x) > p_md ? lo : hi) = mid;
+  // g(lambda) = cdf - p_md falls with lambda. Bracket the root by doubling, then regula falsi
+  // with the Illinois step (superlinear, about ten cdf evaluations where bisection to the last
+  // bit takes sixty) to a relative width of 1e-12, far below any printed protection level.
+  // The upper end is returned: a fault that large is missed with probability p_md at most.
+  auto g = [&](double lambda) { return noncentral_chi2_cdf(dof, lambda, x) - p_md; };
+  double lo = 0, hi = 1.0, glo = g(lo), ghi = g(hi);
+  while (ghi > 0 && hi < 1e6) {
+    lo = hi;
+    glo = ghi;
+    hi *= 2;
+    ghi = g(hi);
+  }
+  int kept = 0;  // which end stayed put last time: +1 lo, -1 hi
+  for (int it = 0; it < 200 && hi - lo > 1e-12 * hi && glo > 0 && ghi <= 0; ++it) {
+    const double mid = (lo * ghi - hi * glo) / (ghi - glo);
+    const double gm = g(mid);
+    if (gm == 0) return mid;
+    if (gm > 0) {
+      lo = mid;
+      glo = gm;
+      if (kept == -1) ghi *= 0.5;
+      kept = -1;
+    } else {
+      hi = mid;
+      ghi = gm;
+      if (kept == +1) glo *= 0.5;
+      kept = +1;
+    }
   }
   return hi;
 }
@@ -165,6 +189,7 @@ Pointing point(const Candidate &c, const Eigen::Vector3d &x, const EnuFrame &fra
                const SppConfig &cfg, const MetSample *met) {
   Pointing p{true, x, 0, M_PI / 2, 0, 0};
   azimuth_elevation(frame, los, p.az_rad, p.el_rad);
+  p.sin_el = std::sin(p.el_rad);
   if (!(p.el_rad >= cfg.elevation_mask_rad)) return p;
   if (cfg.iono == IonoModel::Klobuchar) {
     if (c.sys_slot == 1 && nav.bds_iono.valid) {
@@ -189,10 +214,15 @@ Pointing point(const Candidate &c, const Eigen::Vector3d &x, const EnuFrame &fra
 // One linearisation at x: residuals, line-of-sight vectors and variances of every candidate
 // that passes the elevation mask (the mask needs a position, so the first iterations from the
 // Earth's centre use every candidate, as any cold-start solver must).
+// Every linearisation writes the per-satellite report (Solution::sats); counted, so that the
+// report of the chosen fit is redone only when a later trial has overwritten it.
+thread_local uint64_t linearisation_count = 0;
+
 std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vector<bool> &excluded,
                            const Eigen::Vector3d &x, const double clock_m[2], const ObsEpoch &epoch,
                            const NavContext &nav, const SppConfig &cfg, const MetSample *met,
                            Solution &sol) {
+  ++linearisation_count;
   std::vector<Row> rows;
   rows.reserve(cands.size());
   Geometry g{x.norm() > kMinValidRadius_m, {}};
@@ -211,7 +241,7 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
       u.reject = "satellite geometry not finite";
       continue;
     }
-    double az = 0, el = M_PI / 2;
+    double az = 0, el = M_PI / 2, sin_el = 1;
     double iono = 0, tropo = 0;
     if (g.have_position) {
       Pointing &p = c.pointing;
@@ -230,6 +260,7 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
       }
       iono = p.iono_m;
       tropo = p.tropo_m;
+      sin_el = p.sin_el;
     }
     u.iono_m = iono;
     u.tropo_m = tropo;
@@ -238,7 +269,6 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
     u.reject = "";
     const double predicted = range + clock_m[c.sys_slot] - c.sat_clock_m + iono + tropo;
     const double v = c.pseudorange_m - predicted;
-    const double sin_el = std::sin(el);
     const double noise = cfg.sigma_a_m * cfg.sigma_a_m + cfg.sigma_b_m * cfg.sigma_b_m / sin_el;
     const double iono_sigma_m = cfg.iono_error_ratio * iono;
     const double tropo_sigma_m = cfg.tropo_error_zenith_m / (sin_el + 0.1);
@@ -285,6 +315,7 @@ struct Fit {
   int n_aid_rows = 0;
   int iterations = 0;
   double chi2 = 0;
+  uint64_t final_linearisation = 0;  // linearisation_count after the converged fit's last one
   int dof() const { return static_cast<int>(rows.size()) + n_aid_rows - n_unknowns; }
 };
 
@@ -427,6 +458,7 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
       for (const Row &r : f.rows) f.chi2 += r.residual_m * r.residual_m / r.var_m2;
       for (const AidRow &a : aiding_rows(spec, aid, f, col_of_sys, cfg)) f.chi2 += a.v * a.v * a.w;
       f.converged = true;
+      f.final_linearisation = linearisation_count;
       return f;
     }
   }
@@ -595,15 +627,21 @@ Dops geometry_dops(const std::vector<Eigen::Vector3d> &los_enu, const std::vecto
   const int ms = static_cast<int>(los_enu.size());
   const int m = ms + (height_row ? 1 : 0);
   if (m < n) return d;
-  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(m, n);
+  // G'G accumulated row by row, at most 5 x 5 and on the stack: this runs for every fix.
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 5, 5>;
+  Small N = Small::Zero(n, n);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 5, 1> g(n);
   for (int i = 0; i < ms; ++i) {
-    G.block<1, 3>(i, 0) = -los_enu[i].transpose();
-    if (col_of_sys[slot[i]] >= 0) G(i, col_of_sys[slot[i]]) = 1.0;
+    g.setZero();
+    g.head<3>() = -los_enu[i];
+    if (col_of_sys[slot[i]] >= 0) g(col_of_sys[slot[i]]) = 1.0;
+    N.selfadjointView<Eigen::Lower>().rankUpdate(g);
   }
-  if (height_row) G(ms, 2) = 1.0;
-  Eigen::FullPivLU<Eigen::MatrixXd> lu(G.transpose() * G);
+  if (height_row) N(2, 2) += 1.0;
+  N.triangularView<Eigen::StrictlyUpper>() = N.transpose();
+  Eigen::FullPivLU<Small> lu(N);
   if (!lu.isInvertible()) return d;
-  const Eigen::MatrixXd Q = lu.inverse();
+  const Small Q = lu.inverse();
   d.hdop = std::sqrt(Q(0, 0) + Q(1, 1));
   d.vdop = std::sqrt(Q(2, 2));
   d.pdop = std::sqrt(Q(0, 0) + Q(1, 1) + Q(2, 2));
@@ -795,8 +833,10 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
   if (chosen.excluded_cand != SIZE_MAX)
     sol.sats[cands[chosen.excluded_cand].use_index].reject = "excluded by RAIM";
   // The per-satellite report must describe the chosen fit, not the last trial; linearise
-  // leaves the excluded satellite's entry alone.
-  linearise(cands, chosen.excluded, fit.x, fit.clock_m, epoch, nav, cfg, met, sol);
+  // leaves the excluded satellite's entry alone. (Pseudoranges do not enter the report, so the
+  // aided candidates' last linearisation is the same report as the original ones' would be.)
+  if (!(fit.converged && fit.final_linearisation == linearisation_count))
+    linearise(cands, chosen.excluded, fit.x, fit.clock_m, epoch, nav, cfg, met, sol);
   sol.position_m = fit.x;
   sol.clock_bias_m = fit.sys_used[0] ? fit.clock_m[0] : fit.clock_m[1];
   sol.isb_m = (fit.sys_used[0] && fit.sys_used[1]) ? fit.clock_m[1] - fit.clock_m[0] : 0.0;
