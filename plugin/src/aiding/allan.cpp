@@ -46,20 +46,23 @@ double modified_adev(const std::vector<double> &x, double tau0_s, int m, long *n
   const size_t N = x.size(), mm = static_cast<size_t>(std::max(m, 0));
   if (m >= 1 && tau0_s > 0 && N >= 3 * mm + 1) {
     // Second differences d_i, i < L = N - 2m, as prefix sums (with a prefix count of the ones
-    // that touch a gap), so each inner sum over m of them costs O(1).
+    // that touch a gap), so each inner sum over m of them costs O(1). In double: a run of
+    // second differences telescopes to a difference of first differences, so the prefix
+    // stays near the size of one phase step over m tau0, and the window sum loses at most
+    // that size's 1e-16 (1e-13 of a clock at 1e-8 frequency offset, seen through its noise).
     const size_t L = N - 2 * mm;
-    std::vector<long double> P(L + 1, 0.0L);
+    std::vector<double> P(L + 1, 0.0);
     std::vector<long> bad(L + 1, 0);
     for (size_t i = 0; i < L; ++i) {
       const double d = x[i + 2 * mm] - 2.0 * x[i + mm] + x[i];
       const bool ok = finite(d);
-      P[i + 1] = P[i] + (ok ? static_cast<long double>(d) : 0.0L);
+      P[i + 1] = P[i] + (ok ? d : 0.0);
       bad[i + 1] = bad[i] + (ok ? 0 : 1);
     }
     for (size_t j = 0; j + mm <= L; ++j) {  // N - 3m + 1 outer terms
       if (bad[j + mm] != bad[j]) continue;
-      const long double s = P[j + mm] - P[j];
-      sum += s * s;
+      const double s = P[j + mm] - P[j];
+      sum += static_cast<long double>(s * s);
       ++n;
     }
   }
