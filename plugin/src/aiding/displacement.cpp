@@ -1,6 +1,7 @@
 #include "aiding/displacement.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <utility>
@@ -10,6 +11,17 @@
 
 namespace apvt {
 
+namespace {
+
+template <class V>
+auto find(V &v, const SatId &sat) {
+  const auto it = std::lower_bound(v.begin(), v.end(), sat,
+                                   [](const auto &e, const SatId &s) { return e.first < s; });
+  return it != v.end() && it->first == sat ? it : v.end();
+}
+
+}  // namespace
+
 void CarrierDisplacement::note(const ObsEpoch &epoch) {
   if (epoch.flag == 1) {
     reset();
@@ -17,13 +29,17 @@ void CarrierDisplacement::note(const ObsEpoch &epoch) {
   }
   for (const SatObs &so : epoch.sats)
     for (const ObsValue &v : so.values)
-      if (v.code[0] == 'L' && (v.lli & 1u)) prev_.erase(so.sat);
+      if (v.code[0] == 'L' && (v.lli & 1u)) {
+        const auto it = find(prev_, so.sat);
+        if (it != prev_.end()) prev_.erase(it);
+      }
 }
 
 bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &rx_position_m,
                                  const std::vector<SatUse> &sats, const SignalSelection &signals,
                                  Eigen::Vector3d &delta_m, std::vector<SatId> *slipped) {
-  std::map<SatId, Sat> now;
+  Sats &now = now_;
+  now.clear();
   for (const SatUse &u : sats) {
     if (!u.used || !std::isfinite(u.sat_clock_m)) continue;
     for (const SatObs &so : epoch.sats) {
@@ -38,12 +54,22 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &r
         if (!has_code(v, carrier) || !std::isfinite(v.value) || v.value == 0.0 ||
             (v.lli & 1u) || f_hz <= 0)
           continue;
-        now[u.sat] = {v.value * kSpeedOfLight_mps / f_hz, u.sat_position_m, u.sat_clock_m, u.iono_m,
+        const Sat sat{v.value * kSpeedOfLight_mps / f_hz, u.sat_position_m, u.sat_clock_m, u.iono_m,
                       u.tropo_m};
+        auto same = std::find_if(now.begin(), now.end(),
+                                 [&](const std::pair<SatId, Sat> &e) { return e.first == u.sat; });
+        if (same != now.end())
+          same->second = sat;  // the last value of a repeated code, as before
+        else
+          now.push_back({u.sat, sat});
       }
       break;
     }
   }
+  std::sort(now.begin(), now.end(),
+            [](const std::pair<SatId, Sat> &a, const std::pair<SatId, Sat> &b) {
+              return a.first < b.first;
+            });
   const bool chained =
       have_prev_ && epoch.time - prev_time_ > 0 && epoch.time - prev_time_ <= cfg_.max_gap_s;
   struct Obs {
@@ -52,9 +78,11 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &r
   };
   std::vector<Obs> obs;
   std::vector<SatId> ids;
+  obs.reserve(now.size());
+  ids.reserve(now.size());
   if (chained) {
     for (const auto &kv : now) {
-      auto it = prev_.find(kv.first);
+      const auto it = find(prev_, kv.first);
       if (it == prev_.end()) continue;
       const Sat &a = it->second, &b = kv.second;
       // Range change if the receiver had not moved, and the modelled satellite clock,
@@ -70,7 +98,7 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &r
   have_prev_ = true;
   prev_time_ = epoch.time;
   prev_rx_m_ = rx_position_m;
-  prev_ = std::move(now);
+  prev_.swap(now);
   if (!chained) return false;
   // y = -los . dx + dclock: solve, then drop the worst satellite while it looks like a slip.
   // Matrices sized for a multi-GNSS epoch live on the stack (this runs every epoch); a larger

@@ -7,7 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <map>
+#include <utility>
 #include <vector>
 
 #include "gnss/signals.hpp"
@@ -52,7 +52,10 @@ class CarrierDisplacement {
   bool have_prev_ = false;
   GpsTime prev_time_;
   Eigen::Vector3d prev_rx_m_ = Eigen::Vector3d::Zero();
-  std::map<SatId, Sat> prev_;
+  // Sorted by satellite, the last epoch's and this one's (kept to reuse their storage: this
+  // runs every epoch, and a map allocated a node per satellite).
+  using Sats = std::vector<std::pair<SatId, Sat>>;
+  Sats prev_, now_;
 };
 
 }  // namespace apvt

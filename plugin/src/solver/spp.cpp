@@ -395,6 +395,15 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
   f.clock_m[0] = clock0[0];
   f.clock_m[1] = clock0[1];
   if ((spec.clock || spec.height) && (!aid || x0.norm() < kMinValidRadius_m)) return f;
+  // The covariance is the last good step's: its factorisation is kept (two alternate, so a
+  // failing step cannot overwrite it) and inverted once, when the fit is returned.
+  Eigen::LDLT<Eigen::MatrixXd> fac[2];
+  int good = -1;
+  const auto finish = [&] {
+    if (good < 0) return;
+    const Eigen::Index n = fac[good].rows();
+    f.cov = fac[good].solve(Eigen::MatrixXd::Identity(n, n));
+  };
   for (int it = 0; it < cfg.max_iterations; ++it) {
     f.iterations = it + 1;
     f.rows = linearise(cands, excluded, f.x, f.clock_m, epoch, nav, cfg, met, sol);
@@ -409,13 +418,19 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
     if (spec.clock)
       for (int s = 0; s < 2; ++s) {
         if (!f.sys_used[s]) continue;
-        if (!std::isfinite(aid->clock_m[s])) return f;  // no prediction for this system
+        if (!std::isfinite(aid->clock_m[s])) {  // no prediction for this system
+          finish();
+          return f;
+        }
         ++f.n_aid_rows;
       }
     if (spec.height) ++f.n_aid_rows;
     const int ms = static_cast<int>(f.rows.size());
     const int m = ms + f.n_aid_rows;
-    if (ms == 0 || m < n) return f;
+    if (ms == 0 || m < n) {
+      finish();
+      return f;
+    }
     Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m, n);
     Eigen::VectorXd v(m), w(m);
     for (int i = 0; i < ms; ++i) {
@@ -434,8 +449,13 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
       ++i;
     }
     const Eigen::MatrixXd N = H.transpose() * w.asDiagonal() * H;
-    Eigen::LDLT<Eigen::MatrixXd> ldlt(N);
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !well_conditioned(ldlt)) return f;
+    const int slot = good == 0 ? 1 : 0;
+    Eigen::LDLT<Eigen::MatrixXd> &ldlt = fac[slot];
+    ldlt.compute(N);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !well_conditioned(ldlt)) {
+      finish();
+      return f;
+    }
     const Eigen::VectorXd dx = ldlt.solve(H.transpose() * (w.asDiagonal() * v));
     f.x += dx.head<3>();
     for (int s = 0; s < 2; ++s)
@@ -447,7 +467,7 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
     f.chi2 = 0;
     for (int k = 0; k < m; ++k) f.chi2 += v(k) * v(k) * w(k);
     f.ok = true;
-    f.cov = ldlt.solve(Eigen::MatrixXd::Identity(n, n));
+    good = slot;
     f.H = std::move(H);
     f.w = std::move(w);
     if (dx.norm() < cfg.convergence_m) {
@@ -459,9 +479,11 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
       for (const AidRow &a : aiding_rows(spec, aid, f, col_of_sys, cfg)) f.chi2 += a.v * a.v * a.w;
       f.converged = true;
       f.final_linearisation = linearisation_count;
+      finish();
       return f;
     }
   }
+  finish();
   return f;
 }
 
@@ -469,6 +491,8 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
 Dops compute_dops(const Fit &f, const std::vector<Candidate> &cands, const Eigen::Matrix3d &R) {
   std::vector<Eigen::Vector3d> los;
   std::vector<int> slot;
+  los.reserve(f.rows.size());
+  slot.reserve(f.rows.size());
   for (const Row &r : f.rows) {
     los.push_back(R * r.los);
     slot.push_back(cands[r.cand].sys_slot);
@@ -689,6 +713,8 @@ namespace {
 std::vector<Candidate> candidates(const ObsEpoch &epoch, const NavContext &nav,
                                   const SppConfig &cfg, Solution &sol) {
   std::vector<Candidate> cands;
+  cands.reserve(epoch.sats.size());
+  sol.sats.reserve(sol.sats.size() + epoch.sats.size());
   for (const SatObs &so : epoch.sats) {
     const int slot = system_slot(so.sat.sys, cfg);
     if (slot < 0) continue;  // system not selected: not part of this solution at all
@@ -885,13 +911,11 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
   if (fit.dof() >= 1 && fit.H.rows() == fit.w.size() && fit.H.rows() > 0) {
     const Eigen::MatrixXd HtW = fit.H.transpose() * fit.w.asDiagonal();
     const Eigen::MatrixXd A = (HtW * fit.H).ldlt().solve(HtW);
-    const Eigen::MatrixXd S =
-        Eigen::MatrixXd::Identity(fit.H.rows(), fit.H.rows()) - fit.H * A;
     const double lambda = detectable_lambda(
         fit.dof(), chi2_quantile_upper(fit.dof(), cfg.chi2_alpha), cfg.missed_detection);
     double h_slope = 0, v_slope = 0;
     for (int i = 0; i < static_cast<int>(fit.rows.size()); ++i) {
-      const double d = fit.w(i) * S(i, i);
+      const double d = fit.w(i) * (1.0 - fit.H.row(i).dot(A.col(i)));  // w_i S_ii
       const Eigen::Vector3d dp = R * A.block<3, 1>(0, i);
       if (!(d > 1e-12)) {  // a fault on this row is invisible to the test
         h_slope = v_slope = std::numeric_limits<double>::infinity();

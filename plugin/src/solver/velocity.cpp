@@ -100,6 +100,7 @@ VelocityFix solve_velocity(const ObsEpoch &epoch, const Solution &sol, const Spp
   if (sol.mode == SolutionMode::None || !sol.position_m.allFinite()) return out;
   const Eigen::Vector3d r = sol.position_m;
   std::vector<DopplerRow> rows;
+  rows.reserve(sol.sats.size() + 2);
   for (const SatUse &u : sol.sats) {
     if (!u.used || !std::isfinite(u.pseudorange_m)) continue;
     const SatObs *so = nullptr;
