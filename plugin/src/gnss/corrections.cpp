@@ -40,7 +40,8 @@ double klobuchar_gps_m(const KlobucharParams &p, const Geodetic &g, double az, d
   const double phi_m = phi_i + 0.064 * std::cos((lam_i - 1.617) * kSemicircle);
   double t = std::fmod(4.32e4 * lam_i + tow_s, 86400.0);
   if (t < 0) t += 86400.0;
-  const double f = 1.0 + 16.0 * std::pow(0.53 - e, 3);  // obliquity factor
+  const double d = 0.53 - e;
+  const double f = 1.0 + 16.0 * d * d * d;  // obliquity factor
   double amp = 0, per = 0;
   for (int n = 3; n >= 0; --n) {
     amp = amp * phi_m + p.alpha[n];
@@ -80,10 +81,11 @@ double klobuchar_bds_m(const KlobucharParams &p, const Geodetic &g, double az, d
   return kSpeedOfLight_mps * iz_s / std::sqrt(1.0 - k * k);
 }
 
-double saastamoinen_m(const Geodetic &g, double el, double pressure_pa, double temperature_k,
-                      double rel_humidity) {
+SaastamoinenZenith saastamoinen_zenith(const Geodetic &g, double pressure_pa,
+                                       double temperature_k, double rel_humidity) {
+  SaastamoinenZenith z;
   const double h = g.height_m;
-  if (h < -100.0 || h > 1e4 || el <= 0) return 0.0;
+  if (h < -100.0 || h > 1e4) return z;
   const double hgt = h < 0 ? 0.0 : h;
   // Standard atmosphere (as in RTKLIB's tropmodel) unless surface meteorology is given.
   double pres_hpa = 1013.25 * std::pow(1.0 - 2.2557e-5 * hgt, 5.2568);
@@ -92,12 +94,21 @@ double saastamoinen_m(const Geodetic &g, double el, double pressure_pa, double t
   if (std::isfinite(temperature_k)) temp_k = temperature_k;
   const double e_hpa =
       6.108 * rel_humidity * std::exp((17.15 * temp_k - 4684.0) / (temp_k - 38.45));
-  const double z = M_PI / 2.0 - el;
-  const double trph = 0.0022768 * pres_hpa /
-                      (1.0 - 0.00266 * std::cos(2.0 * g.lat_rad) - 0.00028 * hgt / 1e3) /
-                      std::cos(z);
-  const double trpw = 0.002277 * (1255.0 / temp_k + 0.05) * e_hpa / std::cos(z);
-  return trph + trpw;
+  z.in_range = true;
+  z.dry_m = 0.0022768 * pres_hpa / (1.0 - 0.00266 * std::cos(2.0 * g.lat_rad) - 0.00028 * hgt / 1e3);
+  z.wet_m = 0.002277 * (1255.0 / temp_k + 0.05) * e_hpa;
+  return z;
+}
+
+double saastamoinen_slant_m(const SaastamoinenZenith &z, double el) {
+  if (!z.in_range || el <= 0) return 0.0;
+  const double cos_z = std::cos(M_PI / 2.0 - el);
+  return z.dry_m / cos_z + z.wet_m / cos_z;
+}
+
+double saastamoinen_m(const Geodetic &g, double el, double pressure_pa, double temperature_k,
+                      double rel_humidity) {
+  return saastamoinen_slant_m(saastamoinen_zenith(g, pressure_pa, temperature_k, rel_humidity), el);
 }
 
 Eigen::Vector3d rotate_earth(const Eigen::Vector3d &s, double tau_s) {

@@ -27,6 +27,16 @@ double klobuchar_bds_m(const KlobucharParams &p, const Geodetic &g, double az_ra
 /// rel_humidity, default 0.7). Returns slant delay [m]; 0 outside -100 m .. 10 km height.
 double saastamoinen_m(const Geodetic &g, double el_rad, double pressure_pa = kNaN,
                       double temperature_k = kNaN, double rel_humidity = 0.7);
+/// The same model split at the receiver: the zenith delays depend only on the station and
+/// its weather, so a solver computes them once per position and maps each line of sight.
+/// saastamoinen_m(g, el, ...) == saastamoinen_slant_m(saastamoinen_zenith(g, ...), el).
+struct SaastamoinenZenith {
+  bool in_range = false;  ///< station height within -100 m .. 10 km
+  double dry_m = 0, wet_m = 0;
+};
+SaastamoinenZenith saastamoinen_zenith(const Geodetic &g, double pressure_pa = kNaN,
+                                       double temperature_k = kNaN, double rel_humidity = 0.7);
+double saastamoinen_slant_m(const SaastamoinenZenith &z, double el_rad);
 
 /// Earth rotation during signal flight (Sagnac): rotates a satellite position computed in
 /// the ECEF frame of transmission time into the frame of reception, tau seconds later.

@@ -180,13 +180,15 @@ constexpr double kMinValidRadius_m = 6.0e6;  // below: the position is not yet n
 struct Geometry {
   bool have_position;
   EnuFrame frame;  // once per linearisation: every satellite's azimuth and elevation use it
+  SaastamoinenZenith zenith;  // and the troposphere's zenith delays at it
 };
 
 // The pointing and atmosphere of line of sight los from the receiver at frame (below the
 // mask only the pointing: the satellite is rejected there).
-Pointing point(const Candidate &c, const Eigen::Vector3d &x, const EnuFrame &frame,
+Pointing point(const Candidate &c, const Eigen::Vector3d &x, const Geometry &geometry,
                const Eigen::Vector3d &los, const ObsEpoch &epoch, const NavContext &nav,
-               const SppConfig &cfg, const MetSample *met) {
+               const SppConfig &cfg) {
+  const EnuFrame &frame = geometry.frame;
   Pointing p{true, x, 0, M_PI / 2, 0, 0};
   azimuth_elevation(frame, los, p.az_rad, p.el_rad);
   p.sin_el = std::sin(p.el_rad);
@@ -202,22 +204,18 @@ Pointing point(const Candidate &c, const Eigen::Vector3d &x, const EnuFrame &fra
           klobuchar_gps_m(nav.gps_iono, frame.geo, p.az_rad, p.el_rad, epoch.time.tow_s) * r * r;
     }
   }
-  if (cfg.tropo == TropoModel::Saastamoinen) {
-    p.tropo_m =
-        met ? saastamoinen_m(frame.geo, p.el_rad, met->pressure_pa, met->temperature_k,
-                             std::isfinite(met->humidity_pct) ? met->humidity_pct / 100.0 : 0.7)
-            : saastamoinen_m(frame.geo, p.el_rad);
-  }
+  if (cfg.tropo == TropoModel::Saastamoinen)
+    p.tropo_m = saastamoinen_slant_m(geometry.zenith, p.el_rad);
   return p;
 }
 
-// One linearisation at x: residuals, line-of-sight vectors and variances of every candidate
-// that passes the elevation mask (the mask needs a position, so the first iterations from the
-// Earth's centre use every candidate, as any cold-start solver must).
 // Every linearisation writes the per-satellite report (Solution::sats); counted, so that the
 // report of the chosen fit is redone only when a later trial has overwritten it.
 thread_local uint64_t linearisation_count = 0;
 
+// One linearisation at x: residuals, line-of-sight vectors and variances of every candidate
+// that passes the elevation mask (the mask needs a position, so the first iterations from the
+// Earth's centre use every candidate, as any cold-start solver must).
 std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vector<bool> &excluded,
                            const Eigen::Vector3d &x, const double clock_m[2], const ObsEpoch &epoch,
                            const NavContext &nav, const SppConfig &cfg, const MetSample *met,
@@ -225,7 +223,7 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
   ++linearisation_count;
   std::vector<Row> rows;
   rows.reserve(cands.size());
-  Geometry g{x.norm() > kMinValidRadius_m, {}};
+  Geometry g{x.norm() > kMinValidRadius_m, {}, {}};
   bool have_frame = false;
   for (size_t k = 0; k < cands.size(); ++k) {
     if (excluded[k]) continue;
@@ -246,9 +244,17 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
     if (g.have_position) {
       Pointing &p = c.pointing;
       if (!(p.set && (x - p.at_m).squaredNorm() < kPointingReuse_m * kPointingReuse_m)) {
-        if (!have_frame) g.frame = enu_frame(x);
+        if (!have_frame) {
+          g.frame = enu_frame(x);
+          if (cfg.tropo == TropoModel::Saastamoinen)
+            g.zenith = met ? saastamoinen_zenith(g.frame.geo, met->pressure_pa, met->temperature_k,
+                                                 std::isfinite(met->humidity_pct)
+                                                     ? met->humidity_pct / 100.0
+                                                     : 0.7)
+                           : saastamoinen_zenith(g.frame.geo);
+        }
         have_frame = true;
-        p = point(c, x, g.frame, los, epoch, nav, cfg, met);
+        p = point(c, x, g, los, epoch, nav, cfg);
       }
       az = p.az_rad;
       el = p.el_rad;
