@@ -22,41 +22,48 @@ const StabilityPoint *StabilityTable::at_m(int m) const {
   return nullptr;
 }
 
-double overlapping_adev(const std::vector<double> &x, double tau0_s, int m, long *n_terms) {
+namespace {
+
+// The second differences x[i+2m] - 2 x[i+m] + x[i], i < N - 2m, both deviations are built on
+// (NaN where a gap sample touches one). The stability table computes them once per factor.
+void second_differences(const std::vector<double> &x, size_t m, std::vector<double> &d) {
+  d.clear();
+  if (x.size() <= 2 * m) return;
+  d.resize(x.size() - 2 * m);
+  for (size_t i = 0; i < d.size(); ++i) d[i] = x[i + 2 * m] - 2.0 * x[i + m] + x[i];
+}
+
+double adev_of(const std::vector<double> &d, double tau0_s, int m, long *n_terms) {
   long n = 0;
   long double sum = 0.0L;
-  const size_t N = x.size(), mm = static_cast<size_t>(std::max(m, 0));
-  if (m >= 1 && tau0_s > 0 && N > 2 * mm) {
-    for (size_t i = 0; i + 2 * mm < N; ++i) {
-      const double d = x[i + 2 * mm] - 2.0 * x[i + mm] + x[i];
-      if (!finite(d)) continue;  // a gap sample makes the difference NaN
-      sum += static_cast<long double>(d) * d;
+  if (m >= 1 && tau0_s > 0)
+    for (const double v : d) {
+      if (!finite(v)) continue;
+      sum += static_cast<long double>(v) * v;
       ++n;
     }
-  }
   if (n_terms) *n_terms = n;
   if (n == 0) return kNaN;
   const double avar = static_cast<double>(sum / n) / (2.0 * m * m * tau0_s * tau0_s);
   return std::sqrt(avar);
 }
 
-double modified_adev(const std::vector<double> &x, double tau0_s, int m, long *n_terms) {
+// d as above for N = d.size() + 2m samples.
+double mdev_of(const std::vector<double> &d, double tau0_s, int m, long *n_terms) {
   long n = 0;
   long double sum = 0.0L;
-  const size_t N = x.size(), mm = static_cast<size_t>(std::max(m, 0));
-  if (m >= 1 && tau0_s > 0 && N >= 3 * mm + 1) {
-    // Second differences d_i, i < L = N - 2m, as prefix sums (with a prefix count of the ones
-    // that touch a gap), so each inner sum over m of them costs O(1). In double: a run of
-    // second differences telescopes to a difference of first differences, so the prefix
-    // stays near the size of one phase step over m tau0, and the window sum loses at most
-    // that size's 1e-16 (1e-13 of a clock at 1e-8 frequency offset, seen through its noise).
-    const size_t L = N - 2 * mm;
+  const size_t mm = static_cast<size_t>(std::max(m, 0)), L = d.size();
+  if (m >= 1 && tau0_s > 0 && L >= mm + 1) {  // N >= 3m + 1
+    // The second differences as prefix sums (with a prefix count of the ones that touch a
+    // gap), so each inner sum over m of them costs O(1). In double: a run of second
+    // differences telescopes to a difference of first differences, so the prefix stays near
+    // the size of one phase step over m tau0, and the window sum loses at most that size's
+    // 1e-16 (1e-13 of a clock at 1e-8 frequency offset, seen through its noise).
     std::vector<double> P(L + 1, 0.0);
     std::vector<long> bad(L + 1, 0);
     for (size_t i = 0; i < L; ++i) {
-      const double d = x[i + 2 * mm] - 2.0 * x[i + mm] + x[i];
-      const bool ok = finite(d);
-      P[i + 1] = P[i] + (ok ? d : 0.0);
+      const bool ok = finite(d[i]);
+      P[i + 1] = P[i] + (ok ? d[i] : 0.0);
       bad[i + 1] = bad[i] + (ok ? 0 : 1);
     }
     for (size_t j = 0; j + mm <= L; ++j) {  // N - 3m + 1 outer terms
@@ -73,6 +80,20 @@ double modified_adev(const std::vector<double> &x, double tau0_s, int m, long *n
   return std::sqrt(mvar);
 }
 
+}  // namespace
+
+double overlapping_adev(const std::vector<double> &x, double tau0_s, int m, long *n_terms) {
+  std::vector<double> d;
+  if (m >= 1) second_differences(x, static_cast<size_t>(m), d);
+  return adev_of(d, tau0_s, m, n_terms);
+}
+
+double modified_adev(const std::vector<double> &x, double tau0_s, int m, long *n_terms) {
+  std::vector<double> d;
+  if (m >= 1) second_differences(x, static_cast<size_t>(m), d);
+  return mdev_of(d, tau0_s, m, n_terms);
+}
+
 std::vector<int> octave_factors(size_t n_samples) {
   std::vector<int> f;
   for (size_t m = 1; m <= n_samples / 4; m *= 2) f.push_back(static_cast<int>(m));
@@ -86,12 +107,15 @@ StabilityTable stability_table(const std::vector<double> &x_s, double tau0_s,
   t.n_samples = x_s.size();
   t.n_valid = static_cast<size_t>(std::count_if(x_s.begin(), x_s.end(), finite));
   const std::vector<int> ms = factors.empty() ? octave_factors(x_s.size()) : factors;
+  std::vector<double> d;
   for (int m : ms) {
     StabilityPoint p;
     p.m = m;
     p.tau_s = m * tau0_s;
-    p.adev = overlapping_adev(x_s, tau0_s, m, &p.n_adev);
-    p.mdev = modified_adev(x_s, tau0_s, m, &p.n_mdev);
+    d.clear();
+    if (m >= 1) second_differences(x_s, static_cast<size_t>(m), d);
+    p.adev = adev_of(d, tau0_s, m, &p.n_adev);
+    p.mdev = mdev_of(d, tau0_s, m, &p.n_mdev);
     p.tdev_s = p.tau_s / std::sqrt(3.0) * p.mdev;
     t.points.push_back(p);
   }

@@ -56,22 +56,33 @@ ClockH fit_h_coefficients(const StabilityTable &t) {
   // keeping the best fit whose coefficients are all non-negative.
   double best = std::numeric_limits<double>::infinity();
   Eigen::Vector4d best_c = Eigen::Vector4d::Zero();
-  for (int mask = 1; mask < 16; ++mask) {
-    std::vector<int> cols;
-    for (int k = 0; k < 4; ++k)
-      if (mask & (1 << k)) cols.push_back(k);
-    Eigen::MatrixXd A(a.size(), cols.size());
+  // A table of octaves has a few tens of points at most: its matrices live on the stack (this
+  // runs at every re-identification); a longer one takes the heap.
+  constexpr int kStackRows = 64;
+  const auto fit = [&](auto A, auto ones, const int *cols, int n_cols) {
     for (size_t i = 0; i < a.size(); ++i)
-      for (size_t j = 0; j < cols.size(); ++j) A(i, j) = a[i](cols[j]);
-    const Eigen::VectorXd ones = Eigen::VectorXd::Ones(a.size());
-    const Eigen::VectorXd c = A.colPivHouseholderQr().solve(ones);
-    if (!c.allFinite() || (c.array() < 0).any()) continue;
+      for (int j = 0; j < n_cols; ++j) A(static_cast<Eigen::Index>(i), j) = a[i](cols[j]);
+    ones.setOnes();
+    const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1> c = A.colPivHouseholderQr().solve(ones);
+    if (!c.allFinite() || (c.array() < 0).any()) return;
     const double r = (A * c - ones).squaredNorm();
     if (r < best) {
       best = r;
       best_c.setZero();
-      for (size_t j = 0; j < cols.size(); ++j) best_c(cols[j]) = c(j);
+      for (int j = 0; j < n_cols; ++j) best_c(cols[j]) = c(j);
     }
+  };
+  const Eigen::Index rows = static_cast<Eigen::Index>(a.size());
+  for (int mask = 1; mask < 16; ++mask) {
+    int cols[4], n_cols = 0;
+    for (int k = 0; k < 4; ++k)
+      if (mask & (1 << k)) cols[n_cols++] = k;
+    using StackA = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kStackRows, 4>;
+    using StackV = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kStackRows, 1>;
+    if (rows <= kStackRows)
+      fit(StackA(rows, n_cols), StackV(rows), cols, n_cols);
+    else
+      fit(Eigen::MatrixXd(rows, n_cols), Eigen::VectorXd(rows), cols, n_cols);
   }
   if (!std::isfinite(best)) return out;
   out.white_pm_s2 = best_c(0) / 3.0;
