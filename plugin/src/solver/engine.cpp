@@ -116,7 +116,8 @@ void Engine::choose_predictor() {
       remove_jumps(series.seconds(), ClockPredictorConfig().jump_threshold_m / kSpeedOfLight_mps,
                    kMillisecond_m / kSpeedOfLight_mps);
   const StabilityTable table = stability_table(x, series.tau0_s);
-  filter_.set_clock_stability(fit_h_coefficients(table));
+  // Only the filter's process noise uses the h-coefficients (15 least-squares fits).
+  if (cfg_.estimator == Estimator::Filter) filter_.set_clock_stability(fit_h_coefficients(table));
   // A frequency offset the log shows beyond doubt is followed by every predictor (a crystal's
   // 1e-8 is 3 m/s); one within its noise is left out rather than extrapolated.
   // The rate is the log's mean frequency; the frequency now differs from it by the clock's
