@@ -382,8 +382,13 @@ std::vector<AidRow> aiding_rows(const ModeSpec &spec, const AidingInput *aid, co
 // 1e18. For a symmetric positive matrix every pivot lies between the extreme eigenvalues, so
 // the ratio is a lower bound of the condition number that diagonal pivoting keeps close to
 // it; Eigen's 1-norm estimate (rcond) cost ten times as much for the same verdict here.
-bool well_conditioned(const Eigen::LDLT<Eigen::MatrixXd> &ldlt) {
-  const Eigen::VectorXd d = ldlt.vectorD();
+// The normal equations have at most 5 unknowns (position and a clock per system): their
+// matrices live on the stack.
+using Normal = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 5, 5>;
+using Step = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 5, 1>;
+
+bool well_conditioned(const Eigen::LDLT<Normal> &ldlt) {
+  const Step d = ldlt.vectorD();
   return d.minCoeff() > 1e-18 * d.maxCoeff();
 }
 
@@ -403,7 +408,7 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
   if ((spec.clock || spec.height) && (!aid || x0.norm() < kMinValidRadius_m)) return f;
   // The covariance is the last good step's: its factorisation is kept (two alternate, so a
   // failing step cannot overwrite it) and inverted once, when the fit is returned.
-  Eigen::LDLT<Eigen::MatrixXd> fac[2];
+  Eigen::LDLT<Normal> fac[2];
   int good = -1;
   const auto finish = [&] {
     if (good < 0) return;
@@ -454,15 +459,15 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
       w(i) = a.w;
       ++i;
     }
-    const Eigen::MatrixXd N = H.transpose() * w.asDiagonal() * H;
+    const Normal N = H.transpose() * w.asDiagonal() * H;
     const int slot = good == 0 ? 1 : 0;
-    Eigen::LDLT<Eigen::MatrixXd> &ldlt = fac[slot];
+    Eigen::LDLT<Normal> &ldlt = fac[slot];
     ldlt.compute(N);
     if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !well_conditioned(ldlt)) {
       finish();
       return f;
     }
-    const Eigen::VectorXd dx = ldlt.solve(H.transpose() * (w.asDiagonal() * v));
+    const Step dx = ldlt.solve(H.transpose() * (w.asDiagonal() * v));
     f.x += dx.head<3>();
     for (int s = 0; s < 2; ++s)
       if (col_of_sys[s] >= 0) f.clock_m[s] += dx(col_of_sys[s]);
