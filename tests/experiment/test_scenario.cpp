@@ -58,13 +58,19 @@ static void test_windows(void **) {
   assert_int_equal(static_cast<int>(short_day.windows().size()), 11);
 }
 
-static void test_keep_choice(void **) {
-  synthetic::Scenario sc = make(false);
-  SppConfig cfg;
+// One window on the synthetic day: 1 min open from its first epoch, then 10 min blocked.
+static ScenarioSpec one_minute_open_ten_blocked() {
   ScenarioSpec s;
   s.open_s = 60;
   s.blocked_s = 600;
   s.start_sod_s = std::fmod(kT.tow_s, 86400.0);
+  return s;
+}
+
+static void test_keep_choice(void **) {
+  synthetic::Scenario sc = make(false);
+  SppConfig cfg;
+  ScenarioSpec s = one_minute_open_ten_blocked();
   for (KeepPolicy keep : {KeepPolicy::Highest2, KeepPolicy::Best2}) {
     s.keep = keep;
     apvt::Scenario scen(s, kT, kT + 3600.0);
@@ -117,10 +123,7 @@ static void test_keep_choice(void **) {
 static void test_choice_waits_for_two(void **) {
   synthetic::Scenario sc = make(false);
   SppConfig cfg;
-  ScenarioSpec s;
-  s.open_s = 60;
-  s.blocked_s = 600;
-  s.start_sod_s = std::fmod(kT.tow_s, 86400.0);
+  ScenarioSpec s = one_minute_open_ten_blocked();
   for (KeepPolicy keep : {KeepPolicy::Highest2, KeepPolicy::Best2, KeepPolicy::List}) {
     s.keep = keep;
     s.keep_list = {sc.epoch.sats[0].sat, sc.epoch.sats[1].sat};

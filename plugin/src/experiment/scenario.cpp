@@ -241,8 +241,6 @@ void Scenario::choose(ScenarioWindow &w, const ObsEpoch &epoch, const NavContext
     }
     w.min_elevation_deg = min_el * 180.0 / M_PI;
     w.mean_aided_pdop = mean_pdop_of(set);
-    w.chosen = true;
-    w.chosen_at = epoch.time;
     return;
   }
   int ia = -1, ib = -1;
@@ -270,8 +268,6 @@ void Scenario::choose(ScenarioWindow &w, const ObsEpoch &epoch, const NavContext
   }
   if (ia < 0) return;  // fewer than two survivors: this epoch keeps nothing, the next one chooses
   w.kept = {tracks[ia].sat, tracks[ib].sat};
-  w.chosen = true;
-  w.chosen_at = epoch.time;
   w.min_elevation_deg = std::min(tracks[ia].min_el, tracks[ib].min_el) * 180.0 / M_PI;
   w.mean_aided_pdop = mean_pdop(tracks[ia], tracks[ib]);
 }
@@ -281,7 +277,12 @@ Phase Scenario::apply(ObsEpoch &epoch, int &window, const NavContext &nav, const
   const Phase p = phase_at(epoch.time, window);
   if (p != Phase::Blocked) return p;
   ScenarioWindow &w = windows_[window];
-  if (!w.chosen) choose(w, epoch, nav, cfg, pos);
+  if (!w.chosen) {
+    // choose() keeps nothing when this epoch has too few survivors: the next epoch tries.
+    choose(w, epoch, nav, cfg, pos);
+    w.chosen = !w.kept.empty();
+    if (w.chosen) w.chosen_at = epoch.time;
+  }
   std::vector<SatObs> kept;
   for (SatObs &so : epoch.sats)
     if (std::find(w.kept.begin(), w.kept.end(), so.sat) != w.kept.end())

@@ -346,9 +346,7 @@ const char *EphemerisStore::add(const Ephemeris &eph) {
   v.insert(pos, eph);
   double &mv = max_validity_s_[eph.sat];
   mv = std::max(mv, validity_s(eph));
-  const GpsTime expiry = eph.toe + validity_s(eph);
-  if (!have_expiry_ || expiry < first_expiry_) first_expiry_ = expiry;
-  have_expiry_ = true;
+  note_expiry(eph);
   if (have_now_ && v.size() > kMaxPerSatellite) {
     // Only a store asked in time order (a live one) is capped: an offline store holds its
     // whole file, days of it, before the first epoch. Farthest from now (the last epoch asked; before any, the newest toe): the least likely
@@ -363,6 +361,12 @@ const char *EphemerisStore::add(const Ephemeris &eph) {
   return nullptr;
 }
 
+void EphemerisStore::note_expiry(const Ephemeris &e) {
+  const GpsTime expiry = e.toe + validity_s(e);
+  if (!have_expiry_ || expiry < first_expiry_) first_expiry_ = expiry;
+  have_expiry_ = true;
+}
+
 void EphemerisStore::forget_before(const GpsTime &t) {
   now_ = t;
   have_now_ = true;
@@ -373,11 +377,7 @@ void EphemerisStore::forget_before(const GpsTime &t) {
     v.erase(std::remove_if(v.begin(), v.end(),
                            [&](const Ephemeris &e) { return t - e.toe > validity_s(e); }),
             v.end());
-    for (const Ephemeris &e : v) {
-      const GpsTime expiry = e.toe + validity_s(e);
-      if (!have_expiry_ || expiry < first_expiry_) first_expiry_ = expiry;
-      have_expiry_ = true;
-    }
+    for (const Ephemeris &e : v) note_expiry(e);
     if (v.empty()) {
       max_validity_s_.erase(it->first);
       it = by_sat_.erase(it);

@@ -86,6 +86,7 @@ class EphemerisStore {
   // asked every epoch and sweeps only once one may have (records expire hours apart).
   GpsTime first_expiry_;
   bool have_expiry_ = false;
+  void note_expiry(const Ephemeris &e);
 };
 
 }  // namespace apvt
