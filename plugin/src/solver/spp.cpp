@@ -314,9 +314,9 @@ struct Fit {
   double clock_m[2] = {0, 0};
   bool sys_used[2] = {false, false};
   std::vector<Row> rows;  // satellite rows only
-  Eigen::MatrixXd cov;    // of [x y z clocks...]
-  Eigen::MatrixXd H;      // design of the last iteration (satellite rows first, then aids)
-  Eigen::VectorXd w;      // its weights
+  // Of [x y z clocks...] (at most 5 unknowns: on the stack). Empty until a step succeeded.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 5, 5> cov;
+  int col_of_sys[2] = {-1, -1};  // the clock column of each system in cov
   int n_unknowns = 0;
   int n_aid_rows = 0;
   int iterations = 0;
@@ -413,7 +413,7 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
   const auto finish = [&] {
     if (good < 0) return;
     const Eigen::Index n = fac[good].rows();
-    f.cov = fac[good].solve(Eigen::MatrixXd::Identity(n, n));
+    f.cov = fac[good].solve(Normal::Identity(n, n));
   };
   for (int it = 0; it < cfg.max_iterations; ++it) {
     f.iterations = it + 1;
@@ -442,32 +442,37 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
       finish();
       return f;
     }
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m, n);
-    Eigen::VectorXd v(m), w(m);
+    // The normal equations straight from the rows: a row has at most four non-zero
+    // coefficients (the line of sight and its system's clock), so N and H'Wv are summed
+    // without ever forming H (whose product cost more than the whole rest of the step).
+    Normal N = Normal::Zero(n, n);
+    Step b = Step::Zero(n);
+    double chi2 = 0;
+    const auto add_row = [&](const Eigen::Vector3d &pos, int clock_col, double v, double w) {
+      double h[5] = {pos.x(), pos.y(), pos.z(), 0, 0};
+      if (clock_col >= 0) h[clock_col] = 1.0;
+      for (int r = 0; r < n; ++r) {
+        if (h[r] == 0) continue;
+        const double wh = w * h[r];
+        b(r) += wh * v;
+        for (int c = 0; c <= r; ++c) N(r, c) += wh * h[c];
+      }
+      chi2 += v * v * w;
+    };
     for (int i = 0; i < ms; ++i) {
       const Row &r = f.rows[i];
-      H.block<1, 3>(i, 0) = -r.los.transpose();
-      H(i, col_of_sys[cands[r.cand].sys_slot]) = 1.0;
-      v(i) = r.residual_m;
-      w(i) = 1.0 / r.var_m2;
+      add_row(-r.los, col_of_sys[cands[r.cand].sys_slot], r.residual_m, 1.0 / r.var_m2);
     }
-    int i = ms;
-    for (const AidRow &a : aiding_rows(spec, aid, f, col_of_sys, cfg)) {
-      H.block<1, 3>(i, 0) = a.pos.transpose();
-      if (a.clock_col >= 0) H(i, a.clock_col) = 1.0;
-      v(i) = a.v;
-      w(i) = a.w;
-      ++i;
-    }
-    const Normal N = H.transpose() * w.asDiagonal() * H;
+    for (const AidRow &a : aiding_rows(spec, aid, f, col_of_sys, cfg))
+      add_row(a.pos, a.clock_col, a.v, a.w);
     const int slot = good == 0 ? 1 : 0;
     Eigen::LDLT<Normal> &ldlt = fac[slot];
-    ldlt.compute(N);
+    ldlt.compute(N);  // reads the lower triangle only
     if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !well_conditioned(ldlt)) {
       finish();
       return f;
     }
-    const Step dx = ldlt.solve(H.transpose() * (w.asDiagonal() * v));
+    const Step dx = ldlt.solve(b);
     f.x += dx.head<3>();
     for (int s = 0; s < 2; ++s)
       if (col_of_sys[s] >= 0) f.clock_m[s] += dx(col_of_sys[s]);
@@ -475,12 +480,11 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
     // again (after the mask changes) starts close.
     if (!f.sys_used[0]) f.clock_m[0] = f.clock_m[1];
     if (!f.sys_used[1]) f.clock_m[1] = f.clock_m[0];
-    f.chi2 = 0;
-    for (int k = 0; k < m; ++k) f.chi2 += v(k) * v(k) * w(k);
+    f.chi2 = chi2;
     f.ok = true;
     good = slot;
-    f.H = std::move(H);
-    f.w = std::move(w);
+    f.col_of_sys[0] = col_of_sys[0];
+    f.col_of_sys[1] = col_of_sys[1];
     if (dx.norm() < cfg.convergence_m) {
       // The residuals above were taken before this (negligible) step: recompute them at the
       // final point so the residual test and the report describe the solution itself.
@@ -498,17 +502,24 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
   return f;
 }
 
-// R: ECEF to ENU at the fix.
+Dops dops_of_normal(const Normal &N, int n);
+void add_geometry_row(Normal &N, int n, const Eigen::Vector3d &los_enu, int clock_col);
+
+// R: ECEF to ENU at the fix. As geometry_dops, from the fit's rows without copying them.
 Dops compute_dops(const Fit &f, const std::vector<Candidate> &cands, const Eigen::Matrix3d &R) {
-  std::vector<Eigen::Vector3d> los;
-  std::vector<int> slot;
-  los.reserve(f.rows.size());
-  slot.reserve(f.rows.size());
-  for (const Row &r : f.rows) {
-    los.push_back(R * r.los);
-    slot.push_back(cands[r.cand].sys_slot);
-  }
-  return geometry_dops(los, slot, f.spec.clock, f.spec.height);
+  bool used[2] = {false, false};
+  for (const Row &r : f.rows) used[cands[r.cand].sys_slot] = true;
+  int col_of_sys[2] = {-1, -1};
+  int n = 3;
+  if (!f.spec.clock)
+    for (int s = 0; s < 2; ++s)
+      if (used[s]) col_of_sys[s] = n++;
+  const int ms = static_cast<int>(f.rows.size());
+  if (ms + (f.spec.height ? 1 : 0) < n) return Dops{};
+  Normal N = Normal::Zero(n, n);
+  for (const Row &r : f.rows) add_geometry_row(N, n, R * r.los, col_of_sys[cands[r.cand].sys_slot]);
+  if (f.spec.height) N(2, 2) += 1.0;
+  return dops_of_normal(N, n);
 }
 
 }  // namespace
@@ -649,9 +660,37 @@ bool mode_allowed(SolutionMode m, const SppConfig &cfg, const AidingInput *aid) 
 
 }  // namespace
 
+namespace {
+
+// The DOPs of the (unweighted) normal matrix G'G, lower triangle filled: n unknowns, x y z in
+// ENU first. Singular as FullPivLU would call it (pivots spanning more than n x epsilon).
+Dops dops_of_normal(const Normal &N, int n) {
+  Dops d;
+  Eigen::LDLT<Normal> ldlt(N);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return d;
+  const Step piv = ldlt.vectorD();
+  if (!(piv.minCoeff() > n * std::numeric_limits<double>::epsilon() * piv.maxCoeff())) return d;
+  const Normal Q = ldlt.solve(Normal::Identity(n, n));
+  d.hdop = std::sqrt(Q(0, 0) + Q(1, 1));
+  d.vdop = std::sqrt(Q(2, 2));
+  d.pdop = std::sqrt(Q(0, 0) + Q(1, 1) + Q(2, 2));
+  d.tdop = n > 3 ? std::sqrt(Q(3, 3)) : 0.0;
+  d.gdop = std::sqrt(Q.trace());
+  return d;
+}
+
+// Adds the row [-los_enu, 1 in clock_col] to the lower triangle of N.
+void add_geometry_row(Normal &N, int n, const Eigen::Vector3d &los_enu, int clock_col) {
+  double g[5] = {-los_enu.x(), -los_enu.y(), -los_enu.z(), 0, 0};
+  if (clock_col >= 0) g[clock_col] = 1.0;
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c <= r; ++c) N(r, c) += g[r] * g[c];
+}
+
+}  // namespace
+
 Dops geometry_dops(const std::vector<Eigen::Vector3d> &los_enu, const std::vector<int> &slot,
                    bool clock_known, bool height_row) {
-  Dops d;
   bool used[2] = {false, false};
   for (int s : slot) used[s] = true;
   int col_of_sys[2] = {-1, -1};
@@ -660,29 +699,11 @@ Dops geometry_dops(const std::vector<Eigen::Vector3d> &los_enu, const std::vecto
     for (int s = 0; s < 2; ++s)
       if (used[s]) col_of_sys[s] = n++;
   const int ms = static_cast<int>(los_enu.size());
-  const int m = ms + (height_row ? 1 : 0);
-  if (m < n) return d;
-  // G'G accumulated row by row, at most 5 x 5 and on the stack: this runs for every fix.
-  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 5, 5>;
-  Small N = Small::Zero(n, n);
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 5, 1> g(n);
-  for (int i = 0; i < ms; ++i) {
-    g.setZero();
-    g.head<3>() = -los_enu[i];
-    if (col_of_sys[slot[i]] >= 0) g(col_of_sys[slot[i]]) = 1.0;
-    N.selfadjointView<Eigen::Lower>().rankUpdate(g);
-  }
+  if (ms + (height_row ? 1 : 0) < n) return Dops{};
+  Normal N = Normal::Zero(n, n);
+  for (int i = 0; i < ms; ++i) add_geometry_row(N, n, los_enu[i], col_of_sys[slot[i]]);
   if (height_row) N(2, 2) += 1.0;
-  N.triangularView<Eigen::StrictlyUpper>() = N.transpose();
-  Eigen::FullPivLU<Small> lu(N);
-  if (!lu.isInvertible()) return d;
-  const Small Q = lu.inverse();
-  d.hdop = std::sqrt(Q(0, 0) + Q(1, 1));
-  d.vdop = std::sqrt(Q(2, 2));
-  d.pdop = std::sqrt(Q(0, 0) + Q(1, 1) + Q(2, 2));
-  d.tdop = n > 3 ? std::sqrt(Q(3, 3)) : 0.0;
-  d.gdop = std::sqrt(Q.trace());
-  return d;
+  return dops_of_normal(N, n);
 }
 
 double chi2_quantile_search(int dof, double alpha);
@@ -919,15 +940,20 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
   // probability missed_detection has lambda_det, so the slope max_i |A_i| / sqrt(w_i S_ii)
   // times sqrt(lambda_det) bounds it. Without redundancy (dof 0) nothing can be detected:
   // NO_RAIM says so, and the levels are the fault-free ones.
-  if (fit.dof() >= 1 && fit.H.rows() == fit.w.size() && fit.H.rows() > 0) {
-    const Eigen::MatrixXd HtW = fit.H.transpose() * fit.w.asDiagonal();
-    const Eigen::MatrixXd A = (HtW * fit.H).ldlt().solve(HtW);
+  // With Q = N^-1 (the fit's covariance) and h_i the row's coefficients, A_i = Q h_i w_i and
+  // S_ii = 1 - w_i h_i' Q h_i: no m x m or n x m matrix is needed.
+  if (fit.dof() >= 1 && fit.cov.rows() == fit.n_unknowns && fit.n_unknowns >= 3) {
     const double lambda = detectable_lambda(
         fit.dof(), chi2_quantile_upper(fit.dof(), cfg.chi2_alpha), cfg.missed_detection);
     double h_slope = 0, v_slope = 0;
-    for (int i = 0; i < static_cast<int>(fit.rows.size()); ++i) {
-      const double d = fit.w(i) * (1.0 - fit.H.row(i).dot(A.col(i)));  // w_i S_ii
-      const Eigen::Vector3d dp = R * A.block<3, 1>(0, i);
+    for (const Row &r : fit.rows) {
+      const int col = fit.col_of_sys[cands[r.cand].sys_slot];
+      Step qh = -fit.cov.leftCols<3>() * r.los;
+      if (col >= 0) qh += fit.cov.col(col);
+      const double w = 1.0 / r.var_m2;
+      const double hqh = -r.los.dot(qh.head<3>()) + (col >= 0 ? qh(col) : 0.0);
+      const double d = w * (1.0 - w * hqh);  // w_i S_ii
+      const Eigen::Vector3d dp = w * (R * qh.head<3>());
       if (!(d > 1e-12)) {  // a fault on this row is invisible to the test
         h_slope = v_slope = std::numeric_limits<double>::infinity();
         break;
