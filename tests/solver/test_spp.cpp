@@ -225,6 +225,20 @@ static void test_detectable_lambda_remembers_by_arguments(void **) {
   assert_true(apvt::detectable_lambda(1, 3.841, 0.1) == first);
 }
 
+// Three degrees of freedom in closed form too (the noncentral chi's density integrated):
+// F = Phi(s - mu) - Phi(-s - mu) - (phi(s - mu) - phi(s + mu)) / mu, s = sqrt(x), mu = sqrt(lambda).
+static void test_detectable_lambda_three_dof(void **) {
+  const auto Phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+  const auto phi = [](double z) { return std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI); };
+  for (double x : {7.815, 11.345, 16.266})
+    for (double p_md : {0.1, 1e-3, 1e-5}) {
+      const double lambda = apvt::detectable_lambda(3, x, p_md);
+      const double s = std::sqrt(x), mu = std::sqrt(lambda);
+      const double cdf = Phi(s - mu) - Phi(-s - mu) - (phi(s - mu) - phi(s + mu)) / mu;
+      assert_near(cdf, p_md, 1e-6 * p_md + 1e-12);
+    }
+}
+
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_recovers_truth),         cmocka_unit_test(test_excludes_single_fault),
@@ -233,6 +247,7 @@ int main() {
       cmocka_unit_test(test_non_finite_satellite_is_dropped),
       cmocka_unit_test(test_engine_seeds_from_trusted_only),
       cmocka_unit_test(test_mirror_prior_radius),
-      cmocka_unit_test(test_detectable_lambda_remembers_by_arguments)};
+      cmocka_unit_test(test_detectable_lambda_remembers_by_arguments),
+      cmocka_unit_test(test_detectable_lambda_three_dof)};
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -106,15 +106,31 @@ struct Row {
   double noise_var_m2;  // the receiver's part of var_m2 (noise, multipath)
 };
 
-// P(chi'^2(dof, lambda) <= x): the noncentral chi-square as a Poisson mixture of central ones.
+// P(chi'^2(dof, lambda) <= x): the noncentral chi-square as a Poisson mixture of central ones,
+// sum_j Pois(j; lambda/2) P(dof/2 + j, x/2). One incomplete gamma function, then
+// P(a+1, y) = P(a, y) - y^a e^-y / Gamma(a+1) and the Poisson weights by their own recurrence
+// (the search evaluates this some twenty times per dof; a gamma function per term made it a
+// noticeable share of a day's run). Absolute errors stay near 1e-16, far below any p_md.
 double noncentral_chi2_cdf(int dof, double lambda, double x) {
-  const double h = 0.5 * lambda;
+  const double h = 0.5 * lambda, y = 0.5 * x;
   const int jmax = static_cast<int>(h + 12.0 * std::sqrt(h) + 60.0);
+  double a = 0.5 * dof;
+  double p = 1.0 - gamma_q(a, y);
+  double t = y > 0 ? std::exp(a * std::log(y) - y - std::lgamma(a + 1.0)) : 0.0;
+  // Weights in log form where e^-h would underflow, else by multiplication.
+  const bool linear = h < 500;
+  double wj = std::exp(-h);
+  const double log_h = h > 0 ? std::log(h) : 0.0;
   double sum = 0;
   for (int j = 0; j <= jmax; ++j) {
-    const double wj = h > 0 ? std::exp(-h + j * std::log(h) - std::lgamma(j + 1.0)) : (j == 0 ? 1.0 : 0.0);
+    if (!linear) wj = std::exp(-h + j * log_h - std::lgamma(j + 1.0));
+    if (h == 0 && j > 0) break;
     if (wj == 0 && j > h) break;
-    sum += wj * (1.0 - gamma_q(0.5 * (dof + 2 * j), 0.5 * x));
+    sum += wj * std::max(0.0, p);
+    p -= t;
+    t *= y / (a + 1.0);
+    a += 1.0;
+    if (linear) wj *= h / (j + 1);
   }
   return sum;
 }
