@@ -402,10 +402,45 @@ std::vector<AidRow> aiding_rows(const ModeSpec &spec, const AidingInput *aid, co
 // matrices live on the stack.
 using Normal = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 5, 5>;
 using Step = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 5, 1>;
+constexpr double kMinPivotRatio = 1e-18;
 
-bool well_conditioned(const Eigen::LDLT<Normal> &ldlt) {
-  const Step d = ldlt.vectorD();
-  return d.minCoeff() > 1e-18 * d.maxCoeff();
+// Eigen's Cholesky factorisation at the system's compile-time size (3 to 5 unknowns):
+// the runtime-sized pivoting LDLT and its solves were a tenth of a day's run, the fixed-size
+// LDLT still 2000 instructions a call, LLT a fraction of that. Without pivoting the squared
+// diagonal of L holds the pivots of an unpivoted LDLT, and those too lie between the extreme
+// eigenvalues, so the span test keeps its meaning. Solves A x = b (b may be null) and gives
+// A^-1 (may be null); false where A is not positive definite or its pivots span more than
+// 1/min_pivot_ratio.
+template <int K>
+bool chol_fixed(const Normal &A, const Step *b, Step *x, Normal *inverse, double min_pivot_ratio) {
+  const Eigen::LLT<Eigen::Matrix<double, K, K>> llt(A.template topLeftCorner<K, K>());
+  if (llt.info() != Eigen::Success) return false;
+  const Eigen::Matrix<double, K, 1> d = llt.matrixLLT().diagonal().array().square();
+  if (!(d.minCoeff() > min_pivot_ratio * d.maxCoeff())) return false;
+  if (b && x) *x = llt.solve(b->template head<K>());
+  if (inverse) {
+    // Up to 4 x 4 Eigen inverts in closed form (cofactors), several times cheaper than K
+    // triangular solve pairs; the factorisation above has already vouched for the condition.
+    if constexpr (K <= 4)
+      *inverse = A.template topLeftCorner<K, K>().inverse();
+    else
+      *inverse = llt.solve(Eigen::Matrix<double, K, K>::Identity());
+  }
+  return true;
+}
+
+bool chol_small(const Normal &A, const Step *b, Step *x, Normal *inverse,
+                double min_pivot_ratio) {
+  switch (A.rows()) {
+    case 3:
+      return chol_fixed<3>(A, b, x, inverse, min_pivot_ratio);
+    case 4:
+      return chol_fixed<4>(A, b, x, inverse, min_pivot_ratio);
+    case 5:
+      return chol_fixed<5>(A, b, x, inverse, min_pivot_ratio);
+    default:
+      return false;
+  }
 }
 
 // Iterated weighted least squares. Columns: x, y, z, then one clock per system present
@@ -422,14 +457,12 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
   f.clock_m[0] = clock0[0];
   f.clock_m[1] = clock0[1];
   if ((spec.clock || spec.height) && (!aid || x0.norm() < kMinValidRadius_m)) return f;
-  // The covariance is the last good step's: its factorisation is kept (two alternate, so a
-  // failing step cannot overwrite it) and inverted once, when the fit is returned.
-  Eigen::LDLT<Normal> fac[2];
-  int good = -1;
+  // The covariance is the last good step's: its normal matrix is kept and inverted once,
+  // when the fit is returned.
+  Normal good_N;
+  bool good = false;
   const auto finish = [&] {
-    if (good < 0) return;
-    const Eigen::Index n = fac[good].rows();
-    f.cov = fac[good].solve(Normal::Identity(n, n));
+    if (good && !chol_small(good_N, nullptr, nullptr, &f.cov, kMinPivotRatio)) f.cov.resize(0, 0);
   };
   for (int it = 0; it < cfg.max_iterations; ++it) {
     f.iterations = it + 1;
@@ -481,14 +514,13 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
     }
     for (const AidRow &a : aiding_rows(spec, aid, f, col_of_sys, cfg))
       add_row(a.pos, a.clock_col, a.v, a.w);
-    const int slot = good == 0 ? 1 : 0;
-    Eigen::LDLT<Normal> &ldlt = fac[slot];
-    ldlt.compute(N);  // reads the lower triangle only
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !well_conditioned(ldlt)) {
+    // Only the lower triangle is read; the factorisation mirrors it.
+    N.triangularView<Eigen::StrictlyUpper>() = N.transpose();
+    Step dx;
+    if (!chol_small(N, &b, &dx, nullptr, kMinPivotRatio)) {
       finish();
       return f;
     }
-    const Step dx = ldlt.solve(b);
     f.x += dx.head<3>();
     for (int s = 0; s < 2; ++s)
       if (col_of_sys[s] >= 0) f.clock_m[s] += dx(col_of_sys[s]);
@@ -498,7 +530,8 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
     if (!f.sys_used[1]) f.clock_m[1] = f.clock_m[0];
     f.chi2 = chi2;
     f.ok = true;
-    good = slot;
+    good = true;
+    good_N = N;
     f.col_of_sys[0] = col_of_sys[0];
     f.col_of_sys[1] = col_of_sys[1];
     if (dx.norm() < cfg.convergence_m) {
@@ -682,11 +715,11 @@ namespace {
 // ENU first. Singular as FullPivLU would call it (pivots spanning more than n x epsilon).
 Dops dops_of_normal(const Normal &N, int n) {
   Dops d;
-  Eigen::LDLT<Normal> ldlt(N);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return d;
-  const Step piv = ldlt.vectorD();
-  if (!(piv.minCoeff() > n * std::numeric_limits<double>::epsilon() * piv.maxCoeff())) return d;
-  const Normal Q = ldlt.solve(Normal::Identity(n, n));
+  Normal full = N;
+  full.triangularView<Eigen::StrictlyUpper>() = N.transpose();
+  Normal Q;
+  if (!chol_small(full, nullptr, nullptr, &Q, n * std::numeric_limits<double>::epsilon()))
+    return d;
   d.hdop = std::sqrt(Q(0, 0) + Q(1, 1));
   d.vdop = std::sqrt(Q(2, 2));
   d.pdop = std::sqrt(Q(0, 0) + Q(1, 1) + Q(2, 2));
