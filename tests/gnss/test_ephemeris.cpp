@@ -228,6 +228,16 @@ static void test_kepler(void **) {
   // E - M has the sign of sin(M) and |E - M| <= e (E = M + e sin E).
   const double ecc = kepler_eccentric_anomaly(1.0, 0.02);
   assert_true(ecc > 1.0 && ecc - 1.0 <= 0.02);
+  // From a nearby start (the clock's solution 1 ms earlier) the same root; a wild start
+  // still converges for navigation eccentricities.
+  for (double e : {1e-4, 0.01, 0.1})
+    for (double m = -3.0; m <= 3.0; m += 0.29) {
+      const double cold = kepler_eccentric_anomaly(m, e);
+      for (double off : {1e-7, -1e-5, 0.3}) {
+        const double warm = kepler_eccentric_anomaly(m, e, cold + off);
+        assert_true(std::fabs(warm - cold) < 1e-13);
+      }
+    }
 }
 
 static void test_gps_against_rtklib_and_sp3(void **) {

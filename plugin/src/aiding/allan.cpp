@@ -24,74 +24,68 @@ const StabilityPoint *StabilityTable::at_m(int m) const {
 
 namespace {
 
-// The second differences x[i+2m] - 2 x[i+m] + x[i], i < N - 2m, both deviations are built on
-// (NaN where a gap sample touches one). The stability table computes them once per factor.
-void second_differences(const std::vector<double> &x, size_t m, std::vector<double> &d) {
-  d.clear();
-  if (x.size() <= 2 * m) return;
-  d.resize(x.size() - 2 * m);
-  for (size_t i = 0; i < d.size(); ++i) d[i] = x[i + 2 * m] - 2.0 * x[i + m] + x[i];
-}
+struct Deviations {
+  double adev = kNaN, mdev = kNaN;
+  long n_adev = 0, n_mdev = 0;
+};
 
-double adev_of(const std::vector<double> &d, double tau0_s, int m, long *n_terms) {
-  long n = 0;
-  long double sum = 0.0L;
-  if (m >= 1 && tau0_s > 0)
-    for (const double v : d) {
-      if (!finite(v)) continue;
-      sum += static_cast<long double>(v) * v;
-      ++n;
+// Both deviations at factor m in one pass over the second differences
+// d_i = x[i+2m] - 2 x[i+m] + x[i] (i < N - 2m): the overlapping ADEV from their squares, the
+// modified one from the squares of their sums over m consecutive i (a sliding window, so
+// O(N) per factor, with a count of the differences in it that touch a gap: such windows are
+// skipped). Nothing is stored: the identification runs every few minutes on hours of log.
+// The sums are in double: a sum of N squares loses at most N x 1e-16 of itself (1e-12 for a
+// day at 1 Hz), and a run of second differences telescopes to a difference of first
+// differences, so the window stays near one phase step's size over m tau0.
+Deviations deviations(const std::vector<double> &x, double tau0_s, int m) {
+  Deviations out;
+  const size_t mm = static_cast<size_t>(std::max(m, 0)), n = x.size();
+  if (m < 1 || !(tau0_s > 0) || n <= 2 * mm) return out;
+  const size_t L = n - 2 * mm;
+  const auto d = [&](size_t i) { return x[i + 2 * mm] - 2.0 * x[i + mm] + x[i]; };
+  const bool want_mdev = L >= mm + 1;  // N >= 3m + 1
+  double a_sum = 0, m_sum = 0, window = 0;
+  long bad = 0;
+  for (size_t i = 0; i < L; ++i) {
+    const double di = d(i);
+    if (finite(di)) {
+      a_sum += di * di;
+      ++out.n_adev;
+      window += di;
+    } else {
+      ++bad;
     }
-  if (n_terms) *n_terms = n;
-  if (n == 0) return kNaN;
-  const double avar = static_cast<double>(sum / n) / (2.0 * m * m * tau0_s * tau0_s);
-  return std::sqrt(avar);
-}
-
-// d as above for N = d.size() + 2m samples.
-double mdev_of(const std::vector<double> &d, double tau0_s, int m, long *n_terms) {
-  long n = 0;
-  long double sum = 0.0L;
-  const size_t mm = static_cast<size_t>(std::max(m, 0)), L = d.size();
-  if (m >= 1 && tau0_s > 0 && L >= mm + 1) {  // N >= 3m + 1
-    // The second differences as prefix sums (with a prefix count of the ones that touch a
-    // gap), so each inner sum over m of them costs O(1). In double: a run of second
-    // differences telescopes to a difference of first differences, so the prefix stays near
-    // the size of one phase step over m tau0, and the window sum loses at most that size's
-    // 1e-16 (1e-13 of a clock at 1e-8 frequency offset, seen through its noise).
-    std::vector<double> P(L + 1, 0.0);
-    std::vector<long> bad(L + 1, 0);
-    for (size_t i = 0; i < L; ++i) {
-      const bool ok = finite(d[i]);
-      P[i + 1] = P[i] + (ok ? d[i] : 0.0);
-      bad[i + 1] = bad[i] + (ok ? 0 : 1);
+    if (!want_mdev) continue;
+    if (i >= mm) {
+      const double old = d(i - mm);
+      if (finite(old))
+        window -= old;
+      else
+        --bad;
     }
-    for (size_t j = 0; j + mm <= L; ++j) {  // N - 3m + 1 outer terms
-      if (bad[j + mm] != bad[j]) continue;
-      const double s = P[j + mm] - P[j];
-      sum += static_cast<long double>(s * s);
-      ++n;
+    if (i + 1 >= mm && bad == 0) {
+      m_sum += window * window;
+      ++out.n_mdev;
     }
   }
-  if (n_terms) *n_terms = n;
-  if (n == 0) return kNaN;
-  const double m2 = static_cast<double>(m) * m;
-  const double mvar = static_cast<double>(sum / n) / (2.0 * m2 * m2 * tau0_s * tau0_s);
-  return std::sqrt(mvar);
+  const double m2 = static_cast<double>(m) * m, t2 = tau0_s * tau0_s;
+  if (out.n_adev > 0) out.adev = std::sqrt(a_sum / out.n_adev / (2.0 * m2 * t2));
+  if (out.n_mdev > 0) out.mdev = std::sqrt(m_sum / out.n_mdev / (2.0 * m2 * m2 * t2));
+  return out;
 }
 
 }  // namespace
 
 double overlapping_adev(const std::vector<double> &x, double tau0_s, int m, long *n_terms) {
-  std::vector<double> d;
-  if (m >= 1) second_differences(x, static_cast<size_t>(m), d);
-  return adev_of(d, tau0_s, m, n_terms);
+  const Deviations d = deviations(x, tau0_s, m);
+  if (n_terms) *n_terms = d.n_adev;
+  return d.adev;
 }
 
 double modified_adev(const std::vector<double> &x, double tau0_s, int m, long *n_terms) {
-  std::vector<double> d;
-  if (m >= 1) second_differences(x, static_cast<size_t>(m), d);
-  return mdev_of(d, tau0_s, m, n_terms);
+  const Deviations d = deviations(x, tau0_s, m);
+  if (n_terms) *n_terms = d.n_mdev;
+  return d.mdev;
 }
 
 std::vector<int> octave_factors(size_t n_samples) {
@@ -107,15 +101,15 @@ StabilityTable stability_table(const std::vector<double> &x_s, double tau0_s,
   t.n_samples = x_s.size();
   t.n_valid = static_cast<size_t>(std::count_if(x_s.begin(), x_s.end(), finite));
   const std::vector<int> ms = factors.empty() ? octave_factors(x_s.size()) : factors;
-  std::vector<double> d;
   for (int m : ms) {
     StabilityPoint p;
     p.m = m;
     p.tau_s = m * tau0_s;
-    d.clear();
-    if (m >= 1) second_differences(x_s, static_cast<size_t>(m), d);
-    p.adev = adev_of(d, tau0_s, m, &p.n_adev);
-    p.mdev = mdev_of(d, tau0_s, m, &p.n_mdev);
+    const Deviations d = deviations(x_s, tau0_s, m);
+    p.adev = d.adev;
+    p.n_adev = d.n_adev;
+    p.mdev = d.mdev;
+    p.n_mdev = d.n_mdev;
     p.tdev_s = p.tau_s / std::sqrt(3.0) * p.mdev;
     t.points.push_back(p);
   }

@@ -73,8 +73,8 @@ double clock_at(const Ephemeris &eph, const GpsTime &t, double ecc_anomaly, doub
 // [GPS] Table 20-IV, "Kepler's equation of eccentric anomaly (may be solved by iteration)":
 // Newton's method from E = M converges quadratically for the small eccentricities of
 // navigation orbits (3-5 steps); the iteration cap only guards absurd input.
-double kepler_eccentric_anomaly(double mean_anomaly_rad, double e) {
-  double ecc = mean_anomaly_rad;
+double kepler_eccentric_anomaly(double mean_anomaly_rad, double e, double guess_rad) {
+  double ecc = std::isfinite(guess_rad) ? guess_rad : mean_anomaly_rad;
   for (int i = 0; i < kKeplerMaxIter; ++i) {
     const double d = (ecc - e * std::sin(ecc) - mean_anomaly_rad) / (1.0 - e * std::cos(ecc));
     ecc -= d;
@@ -87,7 +87,7 @@ double kepler_eccentric_anomaly(double mean_anomaly_rad, double e) {
 // rotation differentiated for BDS GEO). It costs a few multiplications, is exact for the
 // model (no step-size trade-off) and is checked against a central finite difference in
 // test_ephemeris.
-bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out) {
+bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc_guess_rad) {
   if (!usable(eph)) return false;
   const SysConst k = constants(eph.sat.sys);
   const bool geo = is_bds_geo(eph.sat);
@@ -99,7 +99,7 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out) {
   const double n = std::sqrt(k.mu / (a * a * a)) + eph.delta_n_radps;
   const double tk = t - eph.toe;
   const double m = eph.m0_rad + n * tk;
-  const double ecc = kepler_eccentric_anomaly(m, eph.e);
+  const double ecc = kepler_eccentric_anomaly(m, eph.e, ecc_guess_rad);
   const double sin_e = std::sin(ecc), cos_e = std::cos(ecc);
   const double one_m_ecos = 1.0 - eph.e * cos_e;
   const double e_dot = n / one_m_ecos;
@@ -178,12 +178,14 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out) {
 // Includes the relativistic term, so it equals sat_state().clock_s exactly: a caller that
 // corrects the transmission time with this value and then evaluates sat_state sees one
 // consistent clock. Solving Kepler costs a few sin/cos, negligible next to the rest.
-double sat_clock_s(const Ephemeris &eph, const GpsTime &t) {
+double sat_clock_s(const Ephemeris &eph, const GpsTime &t, double *ecc_rad) {
+  if (ecc_rad) *ecc_rad = kNaN;
   if (!usable(eph)) return eph.af0_s + eph.af1_sps * (t - eph.toc);
   const SysConst k = constants(eph.sat.sys);
   const double a = eph.sqrt_a_sqrtm * eph.sqrt_a_sqrtm;
   const double n = std::sqrt(k.mu / (a * a * a)) + eph.delta_n_radps;
   const double ecc = kepler_eccentric_anomaly(eph.m0_rad + n * (t - eph.toe), eph.e);
+  if (ecc_rad) *ecc_rad = ecc;
   return clock_at(eph, t, ecc, k.f);
 }
 

@@ -824,7 +824,8 @@ std::vector<Candidate> candidates(const ObsEpoch &epoch, const NavContext &nav,
     // clocks are kept within a millisecond of system time; a record whose polynomial gives
     // seconds (or overflows) describes no satellite.
     GpsTime t_tx = epoch.time - u.pseudorange_m / kSpeedOfLight_mps;
-    const double dts_s = sat_clock_s(*eph, t_tx);
+    double ecc_rad;  // the orbit below starts Kepler's equation from it (1 ms and 1e-7 rad on)
+    const double dts_s = sat_clock_s(*eph, t_tx, &ecc_rad);
     if (!(std::fabs(dts_s) < 1.0)) {
       // NaN: the orbit's relativistic term already failed; else the polynomial itself.
       u.reject = std::isnan(dts_s) ? "ephemeris not evaluable" : "satellite clock not plausible";
@@ -833,7 +834,7 @@ std::vector<Candidate> candidates(const ObsEpoch &epoch, const NavContext &nav,
     }
     t_tx = t_tx - dts_s;
     SatState st;
-    if (!sat_state(*eph, t_tx, st)) {
+    if (!sat_state(*eph, t_tx, st, ecc_rad)) {
       u.reject = "ephemeris not evaluable";
       sol.sats.push_back(u);
       continue;
