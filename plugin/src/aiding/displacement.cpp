@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -101,28 +102,54 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &r
   prev_.swap(now);
   if (!chained) return false;
   // y = -los . dx + dclock: solve, then drop the worst satellite while it looks like a slip.
-  // Matrices sized for a multi-GNSS epoch live on the stack (this runs every epoch); a larger
-  // one takes the heap.
-  constexpr int kStackRows = 64;
-  auto fit = [&](auto A, auto y, int &worst) -> std::pair<Eigen::Vector4d, double> {
+  // By the 4 x 4 normal equations (Cholesky): this runs every epoch, and a QR of the n x 4
+  // design cost several times as much. Line-of-sight geometry of four or more satellites is
+  // conditioned far within what squaring the condition number can afford; a degenerate one
+  // (LLT fails) is solved by column-pivoting QR.
+  const auto fit = [&](int &worst) -> std::pair<Eigen::Vector4d, double> {
     const int n = static_cast<int>(obs.size());
+    const auto row = [&](int i) {
+      Eigen::Vector4d h;
+      h << -obs[i].los, 1.0;
+      return h;
+    };
+    Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d b = Eigen::Vector4d::Zero();
     for (int i = 0; i < n; ++i) {
-      A.row(i) << -obs[i].los.transpose(), 1.0;
-      y(i) = obs[i].y;
+      const Eigen::Vector4d h = row(i);
+      N.noalias() += h * h.transpose();
+      b += h * obs[i].y;
     }
-    const Eigen::Vector4d x = A.colPivHouseholderQr().solve(y);
-    y -= A * x;  // the residuals
-    y.cwiseAbs().maxCoeff(&worst);
-    return {x, std::fabs(y(worst))};
+    const Eigen::LLT<Eigen::Matrix4d> llt(N);
+    Eigen::Vector4d x;
+    if (llt.info() == Eigen::Success) {
+      x = llt.solve(b);
+    } else {
+      Eigen::MatrixX4d A(n, 4);
+      Eigen::VectorXd y(n);
+      for (int i = 0; i < n; ++i) {
+        A.row(i) = row(i).transpose();
+        y(i) = obs[i].y;
+      }
+      x = A.colPivHouseholderQr().solve(y);
+    }
+    double largest = -1;
+    for (int i = 0; i < n; ++i) {
+      const double r = std::fabs(obs[i].y - row(i).dot(x));
+      if (std::isnan(r)) {  // nothing to trust in this fit: drop that row first
+        worst = i;
+        return {x, std::numeric_limits<double>::infinity()};
+      }
+      if (r > largest) {
+        largest = r;
+        worst = i;
+      }
+    }
+    return {x, largest};
   };
   while (static_cast<int>(obs.size()) >= cfg_.min_sats) {
-    const int n = static_cast<int>(obs.size());
     int worst = 0;
-    using StackA = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::ColMajor, kStackRows, 4>;
-    using StackY = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kStackRows, 1>;
-    const std::pair<Eigen::Vector4d, double> xr =
-        n <= kStackRows ? fit(StackA(n, 4), StackY(n), worst)
-                        : fit(Eigen::MatrixXd(n, 4), Eigen::VectorXd(n), worst);
+    const std::pair<Eigen::Vector4d, double> xr = fit(worst);
     const Eigen::Vector4d &x = xr.first;
     if (xr.second <= cfg_.max_residual_m) {
       delta_m = x.head<3>();
