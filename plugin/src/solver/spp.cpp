@@ -9,6 +9,7 @@
 
 #include "gnss/corrections.hpp"
 #include "gnss/geodesy.hpp"
+#include "solver/spd.hpp"
 
 namespace apvt {
 
@@ -404,40 +405,16 @@ using Normal = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 5, 5>;
 using Step = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 5, 1>;
 constexpr double kMinPivotRatio = 1e-18;
 
-// Eigen's Cholesky factorisation at the system's compile-time size (3 to 5 unknowns):
-// the runtime-sized pivoting LDLT and its solves were a tenth of a day's run, the fixed-size
-// LDLT still 2000 instructions a call, LLT a fraction of that. Without pivoting the squared
-// diagonal of L holds the pivots of an unpivoted LDLT, and those too lie between the extreme
-// eigenvalues, so the span test keeps its meaning. Solves A x = b (b may be null) and gives
-// A^-1 (may be null); false where A is not positive definite or its pivots span more than
-// 1/min_pivot_ratio.
-template <int K>
-bool chol_fixed(const Normal &A, const Step *b, Step *x, Normal *inverse, double min_pivot_ratio) {
-  const Eigen::LLT<Eigen::Matrix<double, K, K>> llt(A.template topLeftCorner<K, K>());
-  if (llt.info() != Eigen::Success) return false;
-  const Eigen::Matrix<double, K, 1> d = llt.matrixLLT().diagonal().array().square();
-  if (!(d.minCoeff() > min_pivot_ratio * d.maxCoeff())) return false;
-  if (b && x) *x = llt.solve(b->template head<K>());
-  if (inverse) {
-    // Up to 4 x 4 Eigen inverts in closed form (cofactors), several times cheaper than K
-    // triangular solve pairs; the factorisation above has already vouched for the condition.
-    if constexpr (K <= 4)
-      *inverse = A.template topLeftCorner<K, K>().inverse();
-    else
-      *inverse = llt.solve(Eigen::Matrix<double, K, K>::Identity());
-  }
-  return true;
-}
-
+// The normal equations at their compile-time size.
 bool chol_small(const Normal &A, const Step *b, Step *x, Normal *inverse,
                 double min_pivot_ratio) {
   switch (A.rows()) {
     case 3:
-      return chol_fixed<3>(A, b, x, inverse, min_pivot_ratio);
+      return spd_solve<3>(A, min_pivot_ratio, b, x, inverse);
     case 4:
-      return chol_fixed<4>(A, b, x, inverse, min_pivot_ratio);
+      return spd_solve<4>(A, min_pivot_ratio, b, x, inverse);
     case 5:
-      return chol_fixed<5>(A, b, x, inverse, min_pivot_ratio);
+      return spd_solve<5>(A, min_pivot_ratio, b, x, inverse);
     default:
       return false;
   }

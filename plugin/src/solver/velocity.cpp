@@ -2,12 +2,14 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "gnss/constants.hpp"
 #include "gnss/corrections.hpp"
 #include "gnss/ephemeris.hpp"
 #include "gnss/geodesy.hpp"
+#include "solver/spd.hpp"
 
 namespace apvt {
 
@@ -40,11 +42,9 @@ bool solve_rows(const std::vector<DopplerRow> &rows, const std::vector<bool> &sk
       N += rows[i].h * rows[i].h.transpose() / rows[i].var;
       b += rows[i].h * rows[i].y / rows[i].var;
     }
-  Eigen::FullPivLU<Eigen::Matrix4d> lu(N);
-  if (lu.rank() < 4) return false;
-  cov = lu.inverse();
-  x = cov * b;
-  return x.allFinite();
+  // Singular as FullPivLU would call it: pivots spanning more than 4 x epsilon.
+  if (!spd_solve<4>(N, 4 * std::numeric_limits<double>::epsilon(), &b, &x, &cov)) return false;
+  return x.allFinite() && cov.allFinite();
 }
 
 }  // namespace
