@@ -78,7 +78,9 @@ double kepler_eccentric_anomaly(double mean_anomaly_rad, double e, double guess_
   for (int i = 0; i < kKeplerMaxIter; ++i) {
     const double d = (ecc - e * std::sin(ecc) - mean_anomaly_rad) / (1.0 - e * std::cos(ecc));
     ecc -= d;
-    if (std::fabs(d) < kKeplerTol_rad) break;
+    // Newton's error after a step of d is at most e d^2 / (2 (1 - e)) (|f''| <= e,
+    // f' >= 1 - e): once that is below the tolerance the next evaluation would only confirm it.
+    if (std::fabs(d) < kKeplerTol_rad || e * d * d < (1.0 - e) * kKeplerTol_rad) break;
   }
   return ecc;
 }
