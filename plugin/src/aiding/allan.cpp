@@ -45,6 +45,25 @@ Deviations deviations(const std::vector<double> &x, double tau0_s, int m) {
   const auto d = [&](size_t i) { return x[i + 2 * mm] - 2.0 * x[i + mm] + x[i]; };
   const bool want_mdev = L >= mm + 1;  // N >= 3m + 1
   double a_sum = 0, m_sum = 0, window = 0;
+  // A log without gaps (the usual case) needs no finiteness tests: a loop the compiler keeps
+  // tight, with the same sums in the same order.
+  if (std::all_of(x.begin(), x.end(), finite)) {
+    for (size_t i = 0; i < L; ++i) {
+      const double di = d(i);
+      a_sum += di * di;
+      if (!want_mdev) continue;
+      window += di;
+      if (i >= mm) window -= d(i - mm);
+      if (i + 1 >= mm) m_sum += window * window;
+    }
+    const long n_a = static_cast<long>(L), n_m = want_mdev ? static_cast<long>(L - mm + 1) : 0;
+    const double m2 = static_cast<double>(m) * m, t2 = tau0_s * tau0_s;
+    out.n_adev = n_a;
+    out.n_mdev = n_m;
+    out.adev = std::sqrt(a_sum / n_a / (2.0 * m2 * t2));
+    if (n_m > 0) out.mdev = std::sqrt(m_sum / n_m / (2.0 * m2 * m2 * t2));
+    return out;
+  }
   long bad = 0;
   for (size_t i = 0; i < L; ++i) {
     const double di = d(i);
