@@ -62,10 +62,10 @@ bool usable(const Ephemeris &eph) {
 /// relativistic term F e sqrt(A) sin(E) (same sections), which the ICDs include in the
 /// satellite clock correction: it is the periodic part of the relativistic effect of the
 /// eccentric orbit, the constant part being absorbed in the 10.22999999543 MHz clock offset.
-double clock_at(const Ephemeris &eph, const GpsTime &t, double ecc_anomaly, double f) {
+double clock_at(const Ephemeris &eph, const GpsTime &t, double sin_ecc, double f) {
   const double dt = t - eph.toc;
   return eph.af0_s + eph.af1_sps * dt + eph.af2_sps2 * dt * dt +
-         f * eph.e * eph.sqrt_a_sqrtm * std::sin(ecc_anomaly);
+         f * eph.e * eph.sqrt_a_sqrtm * sin_ecc;
 }
 
 }  // namespace
@@ -73,16 +73,47 @@ double clock_at(const Ephemeris &eph, const GpsTime &t, double ecc_anomaly, doub
 // [GPS] Table 20-IV, "Kepler's equation of eccentric anomaly (may be solved by iteration)":
 // Newton's method from E = M converges quadratically for the small eccentricities of
 // navigation orbits (3-5 steps); the iteration cap only guards absurd input.
-double kepler_eccentric_anomaly(double mean_anomaly_rad, double e, double guess_rad) {
+namespace {
+
+// sin and cos of x - d from those of x: the series of d to the fourth order, exact in double
+// below 1e-3 rad; larger steps take the functions themselves.
+void sincos_less(double s, double c, double x, double d, double &sin_out, double &cos_out) {
+  if (std::fabs(d) > 1e-3) {
+    sin_out = std::sin(x - d);
+    cos_out = std::cos(x - d);
+    return;
+  }
+  const double d2 = d * d;
+  const double cd = 1.0 - d2 / 2.0 + d2 * d2 / 24.0, sd = d * (1.0 - d2 / 6.0 + d2 * d2 / 120.0);
+  sin_out = s * cd - c * sd;
+  cos_out = c * cd + s * sd;
+}
+
+// Kepler's equation by Newton, with sin E and cos E at the root: the last iteration's sine
+// and cosine, carried over its (tiny) final step.
+double solve_kepler(double mean_anomaly_rad, double e, double guess_rad, double &sin_e,
+                    double &cos_e) {
   double ecc = std::isfinite(guess_rad) ? guess_rad : mean_anomaly_rad;
+  double s = std::sin(ecc), c = std::cos(ecc), d = 0;
   for (int i = 0; i < kKeplerMaxIter; ++i) {
-    const double d = (ecc - e * std::sin(ecc) - mean_anomaly_rad) / (1.0 - e * std::cos(ecc));
+    d = (ecc - e * s - mean_anomaly_rad) / (1.0 - e * c);
     ecc -= d;
     // Newton's error after a step of d is at most e d^2 / (2 (1 - e)) (|f''| <= e,
     // f' >= 1 - e): once that is below the tolerance the next evaluation would only confirm it.
     if (std::fabs(d) < kKeplerTol_rad || e * d * d < (1.0 - e) * kKeplerTol_rad) break;
+    s = std::sin(ecc);
+    c = std::cos(ecc);
+    d = 0;
   }
+  sincos_less(s, c, ecc + d, d, sin_e, cos_e);
   return ecc;
+}
+
+}  // namespace
+
+double kepler_eccentric_anomaly(double mean_anomaly_rad, double e, double guess_rad) {
+  double s, c;
+  return solve_kepler(mean_anomaly_rad, e, guess_rad, s, c);
 }
 
 // Velocity is analytic: the time derivative of every step of Table 20-IV (with the GEO
@@ -101,8 +132,8 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc
   const double n = std::sqrt(k.mu / (a * a * a)) + eph.delta_n_radps;
   const double tk = t - eph.toe;
   const double m = eph.m0_rad + n * tk;
-  const double ecc = kepler_eccentric_anomaly(m, eph.e, ecc_guess_rad);
-  const double sin_e = std::sin(ecc), cos_e = std::cos(ecc);
+  double sin_e, cos_e;
+  solve_kepler(m, eph.e, ecc_guess_rad, sin_e, cos_e);
   const double one_m_ecos = 1.0 - eph.e * cos_e;
   const double e_dot = n / one_m_ecos;
 
@@ -110,11 +141,13 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc
   const double sq1me2 = std::sqrt(1.0 - eph.e * eph.e);
   const double nu = std::atan2(sq1me2 * sin_e, cos_e - eph.e);
   const double phi = nu + eph.omega_rad;
-  const double s2 = std::sin(2 * phi), c2 = std::cos(2 * phi);
+  // One sine and cosine of phi serve the harmonics (double angle) and u = phi + du (addition
+  // with the small correction du, about 1e-5 rad).
+  const double sp = std::sin(phi), cp = std::cos(phi);
+  const double s2 = 2.0 * sp * cp, c2 = (cp - sp) * (cp + sp);
   const double du = eph.cus_rad * s2 + eph.cuc_rad * c2;
   const double dr = eph.crs_m * s2 + eph.crc_m * c2;
   const double di = eph.cis_rad * s2 + eph.cic_rad * c2;
-  const double u = phi + du;
   const double r = a * one_m_ecos + dr;
   const double inc = eph.i0_rad + di + eph.idot_radps * tk;
 
@@ -125,7 +158,8 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc
   const double inc_dot = eph.idot_radps + 2.0 * phi_dot * (eph.cis_rad * c2 - eph.cic_rad * s2);
 
   // Position in the orbital plane.
-  const double cu = std::cos(u), su = std::sin(u);
+  double su, cu;
+  sincos_less(sp, cp, phi, -du, su, cu);
   const double xp = r * cu, yp = r * su;
   const double xp_dot = r_dot * cu - r * su * u_dot;
   const double yp_dot = r_dot * su + r * cu * u_dot;
@@ -167,7 +201,7 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc
   }
 
   const double dt = t - eph.toc;
-  out.clock_s = clock_at(eph, t, ecc, k.f);
+  out.clock_s = clock_at(eph, t, sin_e, k.f);
   out.clock_drift_sps =
       eph.af1_sps + 2.0 * eph.af2_sps2 * dt + k.f * eph.e * eph.sqrt_a_sqrtm * cos_e * e_dot;
   const double sigma = ura_sigma_m(eph.ura_m);
@@ -186,9 +220,10 @@ double sat_clock_s(const Ephemeris &eph, const GpsTime &t, double *ecc_rad) {
   const SysConst k = constants(eph.sat.sys);
   const double a = eph.sqrt_a_sqrtm * eph.sqrt_a_sqrtm;
   const double n = std::sqrt(k.mu / (a * a * a)) + eph.delta_n_radps;
-  const double ecc = kepler_eccentric_anomaly(eph.m0_rad + n * (t - eph.toe), eph.e);
+  double sin_e, cos_e;
+  const double ecc = solve_kepler(eph.m0_rad + n * (t - eph.toe), eph.e, kNaN, sin_e, cos_e);
   if (ecc_rad) *ecc_rad = ecc;
-  return clock_at(eph, t, ecc, k.f);
+  return clock_at(eph, t, sin_e, k.f);
 }
 
 // Sign convention: the value returned is SUBTRACTED from the satellite clock offset of
