@@ -512,9 +512,16 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
     f.col_of_sys[0] = col_of_sys[0];
     f.col_of_sys[1] = col_of_sys[1];
     if (dx.norm() < cfg.convergence_m) {
-      // The residuals above were taken before this (negligible) step: recompute them at the
-      // final point so the residual test and the report describe the solution itself.
-      f.rows = linearise(cands, excluded, f.x, f.clock_m, epoch, nav, cfg, met, sol);
+      // The residuals above were taken before this (negligible) step; the residual test and
+      // the report must describe the solution itself. The step's effect on them is the
+      // linear one, -h.dx, to within |dx|^2 / range (1e-15 m): evaluating the range model
+      // again there (a third of the solver's work) would give the same numbers. The rows'
+      // geometry (pointing, mask, weights) stays as it is, as a new linearisation within a
+      // centimetre would have kept it.
+      for (Row &r : f.rows) {
+        const int col = col_of_sys[cands[r.cand].sys_slot];
+        r.residual_m -= -r.los.dot(dx.head<3>()) + (col >= 0 ? dx(col) : 0.0);
+      }
       f.chi2 = 0;
       for (const Row &r : f.rows) f.chi2 += r.residual_m * r.residual_m / r.var_m2;
       for (const AidRow &a : aiding_rows(spec, aid, f, col_of_sys, cfg)) f.chi2 += a.v * a.v * a.w;
