@@ -13,6 +13,7 @@
 #include "cmocka_wrap.hpp"
 #include "formats/rinex_met.hpp"
 #include "formats/rinex_nav.hpp"
+#include "formats/rinex_fields.hpp"
 #include "formats/rinex_obs.hpp"
 
 using namespace apvt;
@@ -562,6 +563,39 @@ static void test_obs2_system_without_types(void **) {
 
 // Observation values are read by hand when laid out as F14.3: every value must still be the
 // double that correct decimal rounding gives (strtod here), whatever its sign and size.
+// The F14.3 reader's fast paths (the eight-character word, the digit loop) must read every
+// field as the general reader does, or leave it to it: the same verdict and the same double,
+// bit for bit, for right-aligned numbers of every length and sign and for fields garbled by
+// blanks, signs, points and letters anywhere in the integer part.
+static void test_f14_3_matches_general_reader(void **) {
+  const char alphabet[] = "  -0123456789.+x";
+  unsigned seed = 11;
+  const auto next = [&] { return seed = seed * 1103515245u + 12345u, seed >> 8; };
+  int fast = 0;
+  for (int i = 0; i < 200000; ++i) {
+    std::string f;
+    if (i % 2) {  // a number as writers lay it out
+      const int digits = 1 + static_cast<int>(next() % 10);
+      std::string num = (next() % 3 == 0 && digits < 10) ? "-" : "";
+      for (int k = 0; k < digits; ++k) num += static_cast<char>('0' + next() % 10);
+      f = std::string(10 - std::min<size_t>(10, num.size()), ' ') + num.substr(0, 10);
+    } else {  // anything in the integer part
+      for (int k = 0; k < 10; ++k) f += alphabet[next() % (sizeof alphabet - 1)];
+    }
+    f += '.';
+    for (int k = 0; k < 3; ++k) f += static_cast<char>('0' + next() % 10);
+    const std::string line = "xx" + f + "  ";
+    double a = 0, b = 0;
+    const rinex::Num na = rinex::parse_f14_3(line, 2, a);
+    const rinex::Num nb = rinex::parse_double(line, 2, 14, b);
+    if (na != nb) fail_msg("'%s': verdict %d, general reader %d", f.c_str(), int(na), int(nb));
+    if (na == rinex::Num::Ok && std::memcmp(&a, &b, sizeof a) != 0)
+      fail_msg("'%s': %.17g, general reader %.17g", f.c_str(), a, b);
+    if (na == rinex::Num::Ok) ++fast;
+  }
+  assert_true(fast > 100000);  // most fields were numbers: the fast paths were exercised
+}
+
 static void test_obs_values_exact(void **) {
   std::string text =
       "     3.04           OBSERVATION DATA    G (GPS)             RINEX VERSION / TYPE\n"
@@ -682,6 +716,7 @@ int main() {
       cmocka_unit_test(test_obs2_with_rinex3_types_record),
       cmocka_unit_test(test_obs2_system_without_types),
       cmocka_unit_test(test_obs_values_exact),
+      cmocka_unit_test(test_f14_3_matches_general_reader),
       cmocka_unit_test(test_obs_keep_systems),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);

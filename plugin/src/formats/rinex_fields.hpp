@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdint>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -114,24 +115,68 @@ inline bool is_digit(char c) {
   return c >= '0' && c <= '9';
 }
 
+/// Eight characters of an F14.3 integer part (columns 3-10 of the field) as blanks, an
+/// optional '-' and digits, read eight at a time: in a little-endian word the first character
+/// is the lowest byte, so the leading blanks are the trailing zero bytes of word ^ "        ".
+/// The blanks (and the sign) become '0', every byte must then be a digit, and the digits are
+/// combined pairwise in the word (10 a + b in each 16-bit lane, then 100 A + B in each 32-bit
+/// lane, then 10^4 hi + lo). False where the characters are anything else (the caller then
+/// reads them one by one). This is the hot loop of a whole-day run: obs files are nothing
+/// but such fields.
+inline bool integer_of_8(const char *p, int64_t &n, bool &negative) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  constexpr uint64_t kBlanks = 0x2020202020202020ull, kZeros = 0x3030303030303030ull;
+  constexpr uint64_t kHigh = 0xF0F0F0F0F0F0F0F0ull;
+  uint64_t w;
+  std::memcpy(&w, p, 8);
+  const uint64_t not_blank = w ^ kBlanks;
+  if (not_blank == 0) return false;  // no digit
+  const int lead = __builtin_ctzll(not_blank) / 8;
+  const uint64_t lead_mask = lead ? ~0ull >> (64 - 8 * lead) : 0;
+  w = (w & ~lead_mask) | (kZeros & lead_mask);
+  negative = ((w >> (8 * lead)) & 0xFF) == '-';
+  if (negative) {
+    if (lead == 7) return false;  // a sign and no digit
+    w = (w & ~(0xFFull << (8 * lead))) | (0x30ull << (8 * lead));
+  }
+  // Every byte '0'..'9': high nibble 3, and adding 6 keeps it 3.
+  if ((w & kHigh) != kZeros || ((w + 0x0606060606060606ull) & kHigh) != kZeros) return false;
+  uint64_t d = w - kZeros;
+  d = (d * 10 + (d >> 8)) & 0x00FF00FF00FF00FFull;
+  d = (d * 100 + (d >> 16)) & 0x0000FFFF0000FFFFull;
+  n = static_cast<int64_t>((d & 0xFFFFFFFFull) * 10000 + (d >> 32));
+  return true;
+#else
+  (void)p;
+  (void)n;
+  (void)negative;
+  return false;
+#endif
+}
+
 /// An F14.3 field as writers lay it out (blanks, optional '-', digits, the point in column 11,
 /// three decimals) read by hand: the integer of its digits over 1000 is one correctly rounded
 /// division of two exact doubles (at most 13 digits), so the same double from_chars gives.
-/// Anything else goes through parse_double. Obs files are nothing but such fields.
+/// Anything else goes through parse_double.
 inline Num parse_f14_3(const std::string &s, size_t pos, double &v) {
   if (pos + 14 > s.size()) return parse_double(s, pos, 14, v);
   const char *p = s.data() + pos;
   if (p[10] != '.' || !is_digit(p[11]) || !is_digit(p[12]) || !is_digit(p[13]))
     return parse_double(s, pos, 14, v);
-  int i = 0;
-  while (i < 10 && p[i] == ' ') ++i;
-  const bool negative = i < 10 && p[i] == '-';
-  if (negative) ++i;
-  if (i == 10) return parse_double(s, pos, 14, v);  // no integer digit: ".125", "-.125"
   int64_t n = 0;
-  for (; i < 10; ++i) {
-    if (!is_digit(p[i])) return parse_double(s, pos, 14, v);
-    n = n * 10 + (p[i] - '0');
+  bool negative = false;
+  // Up to eight integer digits (all pseudoranges, most phases) take the word path.
+  if (!(p[0] == ' ' && p[1] == ' ' && integer_of_8(p + 2, n, negative))) {
+    int i = 0;
+    while (i < 10 && p[i] == ' ') ++i;
+    negative = i < 10 && p[i] == '-';
+    if (negative) ++i;
+    if (i == 10) return parse_double(s, pos, 14, v);  // no integer digit: ".125", "-.125"
+    n = 0;
+    for (; i < 10; ++i) {
+      if (!is_digit(p[i])) return parse_double(s, pos, 14, v);
+      n = n * 10 + (p[i] - '0');
+    }
   }
   n = n * 1000 + (p[11] - '0') * 100 + (p[12] - '0') * 10 + (p[13] - '0');
   v = static_cast<double>(n) / 1000.0;
