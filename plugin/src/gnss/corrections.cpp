@@ -26,6 +26,18 @@ double code_frequency_hz(Sys sys, const char *code) {
   return 0.0;
 }
 
+namespace {
+
+// Local time of day in [0, 86400) s. By floor rather than fmod (exact, and several times
+// dearer): the rounding is below 1e-10 s of a week's seconds, for a model good to half its
+// delay.
+double seconds_of_day(double t_s) {
+  const double t = t_s - 86400.0 * std::floor(t_s / 86400.0);
+  return t >= 86400.0 ? t - 86400.0 : t;
+}
+
+}  // namespace
+
 double klobuchar_gps_m(const KlobucharParams &p, const Geodetic &g, double az, double el,
                        double tow_s) {
   if (!p.valid || el <= 0) return 0.0;
@@ -38,8 +50,7 @@ double klobuchar_gps_m(const KlobucharParams &p, const Geodetic &g, double az, d
   if (phi_i < -0.416) phi_i = -0.416;
   const double lam_i = lam_u + psi * std::sin(az) / std::cos(phi_i * kSemicircle);
   const double phi_m = phi_i + 0.064 * std::cos((lam_i - 1.617) * kSemicircle);
-  double t = std::fmod(4.32e4 * lam_i + tow_s, 86400.0);
-  if (t < 0) t += 86400.0;
+  const double t = seconds_of_day(4.32e4 * lam_i + tow_s);
   const double d = 0.53 - e;
   const double f = 1.0 + 16.0 * d * d * d;  // obliquity factor
   double amp = 0, per = 0;
@@ -65,8 +76,7 @@ double klobuchar_bds_m(const KlobucharParams &p, const Geodetic &g, double az, d
   const double phi_m = std::asin(std::sin(g.lat_rad) * std::cos(psi) +
                                  std::cos(g.lat_rad) * std::sin(psi) * std::cos(az));
   const double lam_m = g.lon_rad + std::asin(std::sin(psi) * std::sin(az) / std::cos(phi_m));
-  double t = std::fmod(bdt_sow_s + lam_m * 43200.0 / M_PI, 86400.0);
-  if (t < 0) t += 86400.0;
+  const double t = seconds_of_day(bdt_sow_s + lam_m * 43200.0 / M_PI);
   const double phi_sc = std::fabs(phi_m / kSemicircle);  // ICD polynomial in |phi_M| semicircles
   double a2 = 0, a4 = 0;
   for (int n = 3; n >= 0; --n) {
