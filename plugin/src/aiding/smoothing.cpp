@@ -16,12 +16,13 @@ void CarrierSmoother::apply(ObsEpoch &epoch, const SignalSelection &signals) {
     double code_m = kNaN;
     const char *code = select_code(so, signals, code_m);
     if (!code) continue;
-    const std::string code_name = code;  // the state's key
+    std::array<char, 4> code_name{0, 0, 0, 0};  // the state's key
+    std::strncpy(code_name.data(), code, code_name.size() - 1);
     const char carrier[4] = {'L', code_name[1], code_name[2], 0};
     ObsValue *code_value = nullptr;
     const ObsValue *carrier_value = nullptr;
     for (ObsValue &v : so.values) {  // the first of each, as select_code and get() read
-      if (!code_value && has_code(v, code_name.c_str())) code_value = &v;
+      if (!code_value && has_code(v, code_name.data())) code_value = &v;
       if (!carrier_value && has_code(v, carrier)) carrier_value = &v;
     }
     const auto key = std::make_pair(so.sat, code_name);

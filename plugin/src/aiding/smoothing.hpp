@@ -8,6 +8,7 @@
 // whole-day mean east error of ESBC's GPS fixes by 0.18 m.
 #pragma once
 
+#include <array>
 #include <map>
 #include <set>
 #include <string>
@@ -75,7 +76,8 @@ class CarrierSmoother {
   std::map<SatId, Iono> iono_;
   std::set<SatId> slipped_;
   SmootherConfig cfg_;
-  std::map<std::pair<SatId, std::string>, State> state_;
+  // Keyed by satellite and signal code ("C1C", NUL-padded): no string to build per epoch.
+  std::map<std::pair<SatId, std::array<char, 4>>, State> state_;
   long restarts_ = 0;
 };
 
