@@ -91,8 +91,13 @@ std::vector<double> remove_jumps(const std::vector<double> &x, double threshold,
   for (size_t i = 0; i < x.size(); ++i)
     if (finite(x[i])) idx.push_back(i);
   if (idx.size() < 2 || !(threshold > 0)) return out;
-  // Per-sample rate of each increment between consecutive finite samples, and which are steps.
   const size_t K = idx.size();
+  // Most logs have no step at all: one pass over the increments tells, before any bookkeeping.
+  bool any_step = false;
+  for (size_t k = 1; k < K && !any_step; ++k)
+    any_step = std::fabs(x[idx[k]] - x[idx[k - 1]]) > threshold;
+  if (!any_step) return out;
+  // Per-sample rate of each increment between consecutive finite samples, and which are steps.
   std::vector<double> rate(K, kNaN);
   std::vector<bool> step(K, false);
   for (size_t k = 1; k < K; ++k) {

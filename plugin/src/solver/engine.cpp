@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "gnss/geodesy.hpp"
 #include "solver/velocity.hpp"
@@ -110,7 +111,7 @@ void Engine::choose_predictor() {
   const int slot = clock_log_[0].size() >= clock_log_[1].size() ? 0 : 1;
   if (clock_log_[slot].size() < 16) return;  // too short for any statistic
   std::vector<ClockSample> samples(clock_log_[slot].begin(), clock_log_[slot].end());
-  const ClockSeries series = make_series(samples);
+  const ClockSeries series = make_series(std::move(samples));
   if (series.tau0_s <= 0) return;
   const std::vector<double> x =
       remove_jumps(series.seconds(), ClockPredictorConfig().jump_threshold_m / kSpeedOfLight_mps,
@@ -125,7 +126,8 @@ void Engine::choose_predictor() {
   // FM) is far larger than the mean's estimation error: both go into the rate's sigma.
   const FrequencyEstimate f = estimate_frequency(x, series.tau0_s);
   const double half_span_s = 0.5 * series.tau0_s * static_cast<double>(x.size());
-  const double wander = TimePredictionModel::from_table(table).sigma_x_s(half_span_s) / half_span_s;
+  const TimePredictionModel model = TimePredictionModel::from_table(table);
+  const double wander = model.sigma_x_s(half_span_s) / half_span_s;
   status_.clock_rate_mps = f.significant ? f.rate * kSpeedOfLight_mps : 0.0;
   // The drift the velocity fix may lean on: the same rate, and where none was significant 0
   // with the estimate itself counted into the sigma.
@@ -138,7 +140,7 @@ void Engine::choose_predictor() {
       f.significant ? std::hypot(f.sigma, wander) * kSpeedOfLight_mps : 0.0;
   for (auto &kind : clocks_)
     for (auto &p : kind) {
-      p->set_stability(table);
+      p->set_stability(model);
       p->set_rate(status_.clock_rate_mps, status_.clock_rate_sigma_mps);
     }
   if (fixed_predictor_) return;
