@@ -165,8 +165,24 @@ inline Num parse_f14_3(const std::string &s, size_t pos, double &v) {
     return parse_double(s, pos, 14, v);
   int64_t n = 0;
   bool negative = false;
-  // Up to eight integer digits (all pseudoranges, most phases) take the word path.
-  if (!(p[0] == ' ' && p[1] == ' ' && integer_of_8(p + 2, n, negative))) {
+  // Up to eight integer digits (all pseudoranges, most phases) take the word path; a ninth
+  // character (a sign or a digit: phases of -1e7 cycles and beyond) in front of eight digits
+  // too.
+  bool fast = false;
+  if (p[0] == ' ') {
+    if (p[1] == ' ') {
+      fast = integer_of_8(p + 2, n, negative);
+    } else if ((p[1] == '-' || is_digit(p[1])) && is_digit(p[2])) {
+      int64_t n8;
+      bool negative8;
+      if (integer_of_8(p + 2, n8, negative8)) {  // p[2] a digit: eight digits, no sign
+        fast = true;
+        negative = p[1] == '-';
+        n = negative ? n8 : (p[1] - '0') * 100000000ll + n8;
+      }
+    }
+  }
+  if (!fast) {
     int i = 0;
     while (i < 10 && p[i] == ' ') ++i;
     negative = i < 10 && p[i] == '-';
