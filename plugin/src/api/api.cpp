@@ -199,6 +199,7 @@ apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *
       return APVT_ERR_ARGUMENT;
     apvt::ObsEpoch ep;
     ep.time = apvt::GpsTime{in->week, in->tow_s};
+    ep.sats.reserve(in->n_obs);
     for (uint32_t i = 0; i < in->n_obs; ++i) {
       const apvt_observation &o = in->obs[i];
       const apvt::SatId sat{to_sys(o.system), o.prn};
@@ -208,6 +209,7 @@ apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *
       if (so == ep.sats.end()) {
         ep.sats.push_back(apvt::SatObs{sat, {}});
         so = ep.sats.end() - 1;
+        so->values.reserve(4);  // a code and its carrier, Doppler and C/N0: one allocation
       }
       apvt::ObsValue v;
       std::memcpy(v.code.data(), o.code, 3);
