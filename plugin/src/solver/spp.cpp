@@ -396,11 +396,9 @@ std::vector<AidRow> aiding_rows(const ModeSpec &spec, const AidingInput *aid, co
 }
 
 // The normal matrix is singular for all practical purposes when its pivots span more than
-// 1e18. For a symmetric positive matrix every pivot lies between the extreme eigenvalues, so
-// the ratio is a lower bound of the condition number that diagonal pivoting keeps close to
-// it; Eigen's 1-norm estimate (rcond) cost ten times as much for the same verdict here.
-// The normal equations have at most 5 unknowns (position and a clock per system): their
-// matrices live on the stack.
+// 1e18 (a lower bound of its condition number: spd_solve); Eigen's 1-norm estimate (rcond)
+// cost ten times as much for the same verdict here. The normal equations have at most 5
+// unknowns (position and a clock per system): their matrices live on the stack.
 using Normal = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 5, 5>;
 using Step = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 5, 1>;
 constexpr double kMinPivotRatio = 1e-18;
