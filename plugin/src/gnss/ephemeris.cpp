@@ -75,16 +75,18 @@ double clock_at(const Ephemeris &eph, const GpsTime &t, double sin_ecc, double f
 // navigation orbits (3-5 steps); the iteration cap only guards absurd input.
 namespace {
 
-// sin and cos of x - d from those of x: the series of d to the fourth order, exact in double
-// below 1e-3 rad; larger steps take the functions themselves.
-void sincos_less(double s, double c, double x, double d, double &sin_out, double &cos_out) {
+// sin and cos of x - d from s = sin x, c = cos x: the series of d to the fourth order,
+// exact in double below 1e-3 rad; larger steps take sin d and cos d themselves.
+void sincos_less(double s, double c, double d, double &sin_out, double &cos_out) {
+  double cd, sd;
   if (std::fabs(d) > 1e-3) {
-    sin_out = std::sin(x - d);
-    cos_out = std::cos(x - d);
-    return;
+    cd = std::cos(d);
+    sd = std::sin(d);
+  } else {
+    const double d2 = d * d;
+    cd = 1.0 - d2 / 2.0 + d2 * d2 / 24.0;
+    sd = d * (1.0 - d2 / 6.0 + d2 * d2 / 120.0);
   }
-  const double d2 = d * d;
-  const double cd = 1.0 - d2 / 2.0 + d2 * d2 / 24.0, sd = d * (1.0 - d2 / 6.0 + d2 * d2 / 120.0);
   sin_out = s * cd - c * sd;
   cos_out = c * cd + s * sd;
 }
@@ -105,7 +107,7 @@ double solve_kepler(double mean_anomaly_rad, double e, double guess_rad, double 
     c = std::cos(ecc);
     d = 0;
   }
-  sincos_less(s, c, ecc + d, d, sin_e, cos_e);
+  sincos_less(s, c, d, sin_e, cos_e);
   return ecc;
 }
 
@@ -138,12 +140,13 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc
   const double e_dot = n / one_m_ecos;
 
   // True anomaly and argument of latitude with second-harmonic corrections.
+  // The true anomaly only through its sine and cosine, which follow from E without an arc
+  // tangent; phi = nu + omega by the addition formula. One sine and cosine of phi then serve
+  // the harmonics (double angle) and u = phi + du (addition with the small correction du).
   const double sq1me2 = std::sqrt(1.0 - eph.e * eph.e);
-  const double nu = std::atan2(sq1me2 * sin_e, cos_e - eph.e);
-  const double phi = nu + eph.omega_rad;
-  // One sine and cosine of phi serve the harmonics (double angle) and u = phi + du (addition
-  // with the small correction du, about 1e-5 rad).
-  const double sp = std::sin(phi), cp = std::cos(phi);
+  const double sin_nu = sq1me2 * sin_e / one_m_ecos, cos_nu = (cos_e - eph.e) / one_m_ecos;
+  const double sin_w = std::sin(eph.omega_rad), cos_w = std::cos(eph.omega_rad);
+  const double sp = sin_nu * cos_w + cos_nu * sin_w, cp = cos_nu * cos_w - sin_nu * sin_w;
   const double s2 = 2.0 * sp * cp, c2 = (cp - sp) * (cp + sp);
   const double du = eph.cus_rad * s2 + eph.cuc_rad * c2;
   const double dr = eph.crs_m * s2 + eph.crc_m * c2;
@@ -159,7 +162,7 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc
 
   // Position in the orbital plane.
   double su, cu;
-  sincos_less(sp, cp, phi, -du, su, cu);
+  sincos_less(sp, cp, -du, su, cu);
   const double xp = r * cu, yp = r * su;
   const double xp_dot = r_dot * cu - r * su * u_dot;
   const double yp_dot = r_dot * su + r * cu * u_dot;
