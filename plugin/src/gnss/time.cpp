@@ -36,7 +36,7 @@ constexpr long kGpsEpochDays = days_from_civil(1980, 1, 6);
 
 }  // namespace
 
-GpsTime GpsTime::operator+(double dt_s) const {
+GpsTime GpsTime::carried(double dt_s) const {
   GpsTime r{week, tow_s + dt_s};
   const double w = std::floor(r.tow_s / kSecondsPerWeek);
   // An offset of no time (NaN) or of millennia has no week to give: the seconds become NaN,

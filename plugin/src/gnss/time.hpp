@@ -20,10 +20,19 @@ struct GpsTime {
     return (week - b.week) * kSecondsPerWeek + (tow_s - b.tow_s);
   }
   /// Week carried; an offset that is NaN or beyond a million weeks gives NaN seconds.
-  GpsTime operator+(double dt_s) const;
+  /// Inline for the usual sum that stays within the week (light times, clock offsets,
+  /// epoch steps: several per satellite and epoch); the carry is out of line.
+  GpsTime operator+(double dt_s) const {
+    const double t = tow_s + dt_s;
+    if (t > 0.0 && t < kSecondsPerWeek) return GpsTime{week, t};  // 0 (and -0) carried
+    return carried(dt_s);
+  }
   GpsTime operator-(double dt_s) const { return *this + (-dt_s); }
   bool operator<(const GpsTime &b) const { return (*this - b) < 0.0; }
   bool operator==(const GpsTime &b) const { return week == b.week && tow_s == b.tow_s; }
+
+ private:
+  GpsTime carried(double dt_s) const;
 };
 
 /// Civil calendar date/time in the same time scale (no leap seconds applied: RINEX epochs are
