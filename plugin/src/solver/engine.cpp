@@ -226,8 +226,9 @@ void Engine::calibrate(const Solution &sol, bool stationary) {
     while (!clock_log_[s].empty() && sol.time - clock_log_[s].front().t > kNoiseLogSpan_s)
       clock_log_[s].pop_front();
   }
-  const Geodetic g = geodetic_from_ecef(sol.position_m);
-  const Eigen::Matrix3d R = enu_rotation(g);
+  const EnuFrame frame = frame_of(sol);
+  const Geodetic &g = frame.geo;
+  const Eigen::Matrix3d &R = frame.rotation;
   const double sigma_u = std::sqrt(std::max(0.0, (R * sol.covariance_m2 * R.transpose())(2, 2)));
   baro_last_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop, stationary);
   baro_average_.calibrate(sol.time, g.height_m, sigma_u, sol.dop.pdop, stationary);
