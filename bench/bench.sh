@@ -9,7 +9,9 @@
 # hyperfine installed its mean +- sigma is reported as well.
 #
 # usage: bench/bench.sh [--bin DIR] [--data DIR] [--out DIR] [--runs N] [--only NAME[,NAME]]
-#                       [--rnx2rtkp PATH] [--apvt-config FILE.ini]
+#                       [--rnx2rtkp PATH] [--apvt-config FILE.ini] [--pin CPU]
+#   --pin CPU: both engines run on that one CPU (taskset), so neither migrates between cores
+#   mid-run (on a 2-core VM the spread of unpinned runs is as large as the effect measured)
 #   NAME: usno, esbc-c2i (others from bench/lib.sh work too)
 set -euo pipefail
 
@@ -24,18 +26,21 @@ RUNS=3
 ONLY="usno,esbc-c2i"
 RNX2RTKP=$(command -v rnx2rtkp || echo /usr/bin/rnx2rtkp)
 APVT_CONFIG=""
+PIN=""
 
-usage() { sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 
 while [[ $# -gt 0 ]]; do
   if bench_option "$1" "${2-}"; then shift 2; continue; fi
   case "$1" in
     --runs) RUNS=$2; shift 2 ;;
+    --pin) PIN=$2; shift 2 ;;
     -h | --help) usage; exit 0 ;;
     *) echo "bench: unknown argument $1" >&2; usage >&2; exit 2 ;;
   esac
 done
 [[ "$RUNS" =~ ^[1-9][0-9]*$ ]] || { echo "bench: --runs must be a positive integer" >&2; exit 2; }
+[[ -z "$PIN" || "$PIN" =~ ^[0-9]+$ ]] || { echo "bench: --pin takes a CPU number" >&2; exit 2; }
 [[ -x "$RNX2RTKP" ]] || { echo "bench: rnx2rtkp not found ($RNX2RTKP)" >&2; exit 2; }
 mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
@@ -57,7 +62,7 @@ else
   echo "bench: warning: $BIN/apvt-solve --help fails; timing rnx2rtkp only" >&2
 fi
 
-echo "host: $(uname -srm), $(nproc) CPU(s); runs per engine: $RUNS (+1 warm-up)"
+echo "host: $(uname -srm), $(nproc) CPU(s); runs per engine: $RUNS (+1 warm-up)${PIN:+; pinned to CPU $PIN}"
 echo "timer: date +%s%N wall${GNU_TIME:+, peak RSS via $GNU_TIME}${HYPERFINE:+, plus $HYPERFINE}"
 echo
 
@@ -65,6 +70,7 @@ echo
 time_runs() {
   local name=$1 log=$2
   shift 2
+  if [[ -n "$PIN" ]]; then set -- taskset -c "$PIN" "$@"; fi
   "$@" >"$log" 2>&1 || { echo "bench: $name failed (see $log)" >&2; return 1; }
   local i t0 t1 rss maxrss=0 times=()
   for ((i = 0; i < RUNS; i++)); do
