@@ -214,9 +214,11 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc
          std::isfinite(out.clock_s) && std::isfinite(out.clock_drift_sps);
 }
 
-// Includes the relativistic term, so it equals sat_state().clock_s exactly: a caller that
-// corrects the transmission time with this value and then evaluates sat_state sees one
-// consistent clock. Solving Kepler costs a few sin/cos, negligible next to the rest.
+// Includes the relativistic term, so it equals sat_state().clock_s at the same time (bit for
+// bit from the same start of Kepler's equation; from another start the roots agree to 1e-13
+// rad, 1e-20 s of clock): a caller that corrects the transmission time with this value and
+// then evaluates sat_state sees one consistent clock. Its eccentric anomaly is the orbit's
+// starting point 1 ms later (spp's candidates).
 double sat_clock_s(const Ephemeris &eph, const GpsTime &t, double *ecc_rad) {
   if (ecc_rad) *ecc_rad = kNaN;
   if (!usable(eph)) return eph.af0_s + eph.af1_sps * (t - eph.toc);
