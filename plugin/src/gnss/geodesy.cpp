@@ -56,12 +56,20 @@ Eigen::Matrix3d enu_rotation(const Geodetic &g) {
 }
 
 EnuFrame enu_frame(const Eigen::Vector3d &p) {
+  // The last conversion is remembered (per thread): an epoch's solve starts from the last
+  // fix, whose frame the previous epoch's solve converted last, so the first iteration's
+  // frame is that one, bit for bit, without another inversion.
+  thread_local Eigen::Vector3d last_p = Eigen::Vector3d::Constant(kNaN);
+  thread_local EnuFrame last;
+  if (p == last_p) return last;
   std::vector<double> &m = rotation_buffer();
   double lat, lon, h;
   wgs84().Reverse(p.x(), p.y(), p.z(), lat, lon, h, m);
   EnuFrame f;
   f.geo = {lat * kDegToRad, lon * kDegToRad, h};
   f.rotation = ecef_to_enu(m);
+  last_p = p;
+  last = f;
   return f;
 }
 
