@@ -112,7 +112,7 @@ Record record_of(const Solution &sol, Phase phase, int window) {
   r.window = window;
   if (sol.mode != SolutionMode::None) {
     r.position_m = sol.position_m;
-    const Geodetic g = frame_of(sol).geo;
+    const Geodetic g = enu_frame(sol.position_m).geo;  // the solve's last conversion
     r.lat_deg = g.lat_rad * kRadToDeg;
     r.lon_deg = g.lon_rad * kRadToDeg;
     r.height_m = g.height_m;

@@ -226,7 +226,8 @@ void Engine::calibrate(const Solution &sol, bool stationary) {
     while (!clock_log_[s].empty() && sol.time - clock_log_[s].front().t > kNoiseLogSpan_s)
       clock_log_[s].pop_front();
   }
-  const EnuFrame frame = frame_of(sol);
+  // The fix's frame: its conversion is the one enu_frame remembers from the solve.
+  const EnuFrame frame = enu_frame(sol.position_m);
   const Geodetic &g = frame.geo;
   const Eigen::Matrix3d &R = frame.rotation;
   const double sigma_u = std::sqrt(std::max(0.0, (R * sol.covariance_m2 * R.transpose())(2, 2)));

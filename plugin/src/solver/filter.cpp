@@ -553,10 +553,7 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
   bool gps = false, bds = false;
   std::vector<Eigen::Vector3d> los_enu;
   std::vector<int> slots;
-  out.frame.geo = geodetic_from_ecef(out.position_m);
-  out.frame.rotation = enu_rotation(out.frame.geo);
-  out.frame_at_m = out.position_m;
-  const Eigen::Matrix3d &R = out.frame.rotation;
+  const Eigen::Matrix3d R = enu_rotation(geodetic_from_ecef(position()));
   for (const RangeRow &r : rows) {
     SatUse &u = out.sats[r.use_index];
     if (std::strcmp(u.reject, "excluded by the innovation test") == 0) continue;

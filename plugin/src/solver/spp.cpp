@@ -882,13 +882,13 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
   Attempt chosen;
   bool have = false, full_good = false;
   Dops full_dops;
-  EnuFrame full_frame;
+  Eigen::Matrix3d full_R = Eigen::Matrix3d::Identity();
   if (mode_allowed(SolutionMode::Full, cfg, aid)) {
     chosen = attempt_mode(cands, SolutionMode::Full, x0, aid, epoch, nav, cfg, met, sol);
     have = chosen.fit.ok;
     if (chosen.usable()) {
-      full_frame = enu_frame(chosen.fit.x);
-      full_dops = compute_dops(chosen.fit, cands, full_frame.rotation);
+      full_R = enu_frame(chosen.fit.x).rotation;
+      full_dops = compute_dops(chosen.fit, cands, full_R);
       full_good = full_dops.pdop <= cfg.max_pdop && full_dops.gdop <= cfg.max_gdop;
     }
   }
@@ -943,9 +943,7 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
     u.sigma_m = std::sqrt(r.var_m2);
   }
   // A good FULL fix is the answer as it was checked: its frame and DOPs are already known.
-  sol.frame = full_good ? full_frame : enu_frame(fit.x);
-  sol.frame_at_m = fit.x;
-  const Eigen::Matrix3d &R = sol.frame.rotation;
+  const Eigen::Matrix3d R = full_good ? full_R : enu_frame(fit.x).rotation;
   sol.dop = full_good ? full_dops : compute_dops(fit, cands, R);
   if (fit.spec.clock) {
     sol.flags |= kFlagClockPredicted;

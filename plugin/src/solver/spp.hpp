@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "gnss/ephemeris.hpp"
-#include "gnss/geodesy.hpp"
 #include "gnss/signals.hpp"
 #include "gnss/types.hpp"
 
@@ -126,11 +125,6 @@ struct Solution {
   /// alert limits are the user's service requirement, not a measure of the fix's quality).
   bool trusted = false;
   Eigen::Vector3d position_m = Eigen::Vector3d::Constant(kNaN);
-  /// The local frame (geodetic coordinates, ECEF to ENU rotation) at frame_at_m: the
-  /// estimators set it at position_m, so that the fix's consumers (calibration, output) need
-  /// not convert again (read it through frame_of()).
-  EnuFrame frame;
-  Eigen::Vector3d frame_at_m = Eigen::Vector3d::Constant(kNaN);
   double clock_bias_m = kNaN;   ///< receiver clock x c, against the first used system's time
   double clock_sigma_m = kNaN;  ///< its formal 1-sigma
   double isb_m = 0;             ///< BDS minus GPS receiver clock x c when both are used
@@ -155,12 +149,6 @@ struct Solution {
   Eigen::Vector3d mirror_m = Eigen::Vector3d::Constant(kNaN);
   std::vector<SatUse> sats;
 };
-
-/// The local frame at the solution's position: the one its estimator stored when it is at
-/// that position, else converted now.
-inline EnuFrame frame_of(const Solution &s) {
-  return s.frame_at_m == s.position_m ? s.frame : enu_frame(s.position_m);
-}
 
 /// DOPs of the geometry a mode solves (Li et al. eq. 2-5): line-of-sight unit vectors in
 /// ENU with their system slot (0 GPS, 1 BDS); one clock column per system unless the clock
