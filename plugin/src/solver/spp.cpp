@@ -418,6 +418,48 @@ bool chol_small(const Normal &A, const Step *b, Step *x, Normal *inverse,
   }
 }
 
+// h . v for a satellite row's coefficients h = [-los, 1 in its clock column] (-1: none).
+double row_dot(const Eigen::Vector3d &los, int clock_col, const Step &v) {
+  return -los.dot(v.head<3>()) + (clock_col >= 0 ? v(clock_col) : 0.0);
+}
+
+// DOPs of n_rows lines of sight (los_enu(i), system slot_of(i)) from the unweighted normal
+// matrix G'G, x y z in ENU first, then a clock per system present unless the clock is known;
+// the height constraint adds the unit up row. Singular as FullPivLU would call it (pivots
+// spanning more than n x epsilon): NaN DOPs. One body for the fit's rows and for callers'
+// vectors, so that neither copies the other's.
+template <class Los, class Slot>
+Dops dops_of_rows(size_t n_rows, const Los &los_enu, const Slot &slot_of, bool clock_known,
+                  bool height_row) {
+  bool used[2] = {false, false};
+  for (size_t i = 0; i < n_rows; ++i) used[slot_of(i)] = true;
+  int col_of_sys[2] = {-1, -1};
+  int n = 3;
+  if (!clock_known)
+    for (int s = 0; s < 2; ++s)
+      if (used[s]) col_of_sys[s] = n++;
+  if (static_cast<int>(n_rows) + (height_row ? 1 : 0) < n) return Dops{};
+  Normal N = Normal::Zero(n, n);
+  for (size_t i = 0; i < n_rows; ++i) {
+    const Eigen::Vector3d los = los_enu(i);
+    double g[5] = {-los.x(), -los.y(), -los.z(), 0, 0};
+    if (col_of_sys[slot_of(i)] >= 0) g[col_of_sys[slot_of(i)]] = 1.0;
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c <= r; ++c) N(r, c) += g[r] * g[c];
+  }
+  if (height_row) N(2, 2) += 1.0;
+  N.triangularView<Eigen::StrictlyUpper>() = N.transpose();
+  Normal Q;
+  Dops d;
+  if (!chol_small(N, nullptr, nullptr, &Q, n * std::numeric_limits<double>::epsilon())) return d;
+  d.hdop = std::sqrt(Q(0, 0) + Q(1, 1));
+  d.vdop = std::sqrt(Q(2, 2));
+  d.pdop = std::sqrt(Q(0, 0) + Q(1, 1) + Q(2, 2));
+  d.tdop = n > 3 ? std::sqrt(Q(3, 3)) : 0.0;
+  d.gdop = std::sqrt(Q.trace());
+  return d;
+}
+
 // Iterated weighted least squares. Columns: x, y, z, then one clock per system present
 // among the satellite rows. Aided modes add pseudo-observations: the predicted clock of each
 // used system, and the barometric height, each weighted by its predicted uncertainty, so
@@ -516,10 +558,7 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
       // again there (a third of the solver's work) would give the same numbers. The rows'
       // geometry (pointing, mask, weights) stays as it is, as a new linearisation within a
       // centimetre would have kept it.
-      for (Row &r : f.rows) {
-        const int col = col_of_sys[cands[r.cand].sys_slot];
-        r.residual_m -= -r.los.dot(dx.head<3>()) + (col >= 0 ? dx(col) : 0.0);
-      }
+      for (Row &r : f.rows) r.residual_m -= row_dot(r.los, col_of_sys[cands[r.cand].sys_slot], dx);
       f.chi2 = 0;
       for (const Row &r : f.rows) f.chi2 += r.residual_m * r.residual_m / r.var_m2;
       for (const AidRow &a : aiding_rows(spec, aid, f, col_of_sys, cfg)) f.chi2 += a.v * a.v * a.w;
@@ -533,24 +572,11 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
   return f;
 }
 
-Dops dops_of_normal(const Normal &N, int n);
-void add_geometry_row(Normal &N, int n, const Eigen::Vector3d &los_enu, int clock_col);
-
-// R: ECEF to ENU at the fix. As geometry_dops, from the fit's rows without copying them.
+// R: ECEF to ENU at the fix.
 Dops compute_dops(const Fit &f, const std::vector<Candidate> &cands, const Eigen::Matrix3d &R) {
-  bool used[2] = {false, false};
-  for (const Row &r : f.rows) used[cands[r.cand].sys_slot] = true;
-  int col_of_sys[2] = {-1, -1};
-  int n = 3;
-  if (!f.spec.clock)
-    for (int s = 0; s < 2; ++s)
-      if (used[s]) col_of_sys[s] = n++;
-  const int ms = static_cast<int>(f.rows.size());
-  if (ms + (f.spec.height ? 1 : 0) < n) return Dops{};
-  Normal N = Normal::Zero(n, n);
-  for (const Row &r : f.rows) add_geometry_row(N, n, R * r.los, col_of_sys[cands[r.cand].sys_slot]);
-  if (f.spec.height) N(2, 2) += 1.0;
-  return dops_of_normal(N, n);
+  return dops_of_rows(
+      f.rows.size(), [&](size_t i) { return R * f.rows[i].los; },
+      [&](size_t i) { return cands[f.rows[i].cand].sys_slot; }, f.spec.clock, f.spec.height);
 }
 
 }  // namespace
@@ -691,50 +717,11 @@ bool mode_allowed(SolutionMode m, const SppConfig &cfg, const AidingInput *aid) 
 
 }  // namespace
 
-namespace {
-
-// The DOPs of the (unweighted) normal matrix G'G, lower triangle filled: n unknowns, x y z in
-// ENU first. Singular as FullPivLU would call it (pivots spanning more than n x epsilon).
-Dops dops_of_normal(const Normal &N, int n) {
-  Dops d;
-  Normal full = N;
-  full.triangularView<Eigen::StrictlyUpper>() = N.transpose();
-  Normal Q;
-  if (!chol_small(full, nullptr, nullptr, &Q, n * std::numeric_limits<double>::epsilon()))
-    return d;
-  d.hdop = std::sqrt(Q(0, 0) + Q(1, 1));
-  d.vdop = std::sqrt(Q(2, 2));
-  d.pdop = std::sqrt(Q(0, 0) + Q(1, 1) + Q(2, 2));
-  d.tdop = n > 3 ? std::sqrt(Q(3, 3)) : 0.0;
-  d.gdop = std::sqrt(Q.trace());
-  return d;
-}
-
-// Adds the row [-los_enu, 1 in clock_col] to the lower triangle of N.
-void add_geometry_row(Normal &N, int n, const Eigen::Vector3d &los_enu, int clock_col) {
-  double g[5] = {-los_enu.x(), -los_enu.y(), -los_enu.z(), 0, 0};
-  if (clock_col >= 0) g[clock_col] = 1.0;
-  for (int r = 0; r < n; ++r)
-    for (int c = 0; c <= r; ++c) N(r, c) += g[r] * g[c];
-}
-
-}  // namespace
-
 Dops geometry_dops(const std::vector<Eigen::Vector3d> &los_enu, const std::vector<int> &slot,
                    bool clock_known, bool height_row) {
-  bool used[2] = {false, false};
-  for (int s : slot) used[s] = true;
-  int col_of_sys[2] = {-1, -1};
-  int n = 3;
-  if (!clock_known)
-    for (int s = 0; s < 2; ++s)
-      if (used[s]) col_of_sys[s] = n++;
-  const int ms = static_cast<int>(los_enu.size());
-  if (ms + (height_row ? 1 : 0) < n) return Dops{};
-  Normal N = Normal::Zero(n, n);
-  for (int i = 0; i < ms; ++i) add_geometry_row(N, n, los_enu[i], col_of_sys[slot[i]]);
-  if (height_row) N(2, 2) += 1.0;
-  return dops_of_normal(N, n);
+  return dops_of_rows(
+      los_enu.size(), [&](size_t i) { return los_enu[i]; }, [&](size_t i) { return slot[i]; },
+      clock_known, height_row);
 }
 
 double chi2_quantile_search(int dof, double alpha);
@@ -983,7 +970,7 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
       Step qh = -fit.cov.leftCols<3>() * r.los;
       if (col >= 0) qh += fit.cov.col(col);
       const double w = 1.0 / r.var_m2;
-      const double hqh = -r.los.dot(qh.head<3>()) + (col >= 0 ? qh(col) : 0.0);
+      const double hqh = row_dot(r.los, col, qh);
       const double d = w * (1.0 - w * hqh);  // w_i S_ii
       const Eigen::Vector3d dp = w * (R * qh.head<3>());
       if (!(d > 1e-12)) {  // a fault on this row is invisible to the test
