@@ -92,18 +92,19 @@ std::vector<double> remove_jumps(const std::vector<double> &x, double threshold,
     if (finite(x[i])) idx.push_back(i);
   if (idx.size() < 2 || !(threshold > 0)) return out;
   const size_t K = idx.size();
+  // Increment k between consecutive finite samples, and whether it is a step.
+  const auto increment = [&](size_t k) { return x[idx[k]] - x[idx[k - 1]]; };
+  const auto is_step = [&](size_t k) { return std::fabs(increment(k)) > threshold; };
   // Most logs have no step at all: one pass over the increments tells, before any bookkeeping.
   bool any_step = false;
-  for (size_t k = 1; k < K && !any_step; ++k)
-    any_step = std::fabs(x[idx[k]] - x[idx[k - 1]]) > threshold;
+  for (size_t k = 1; k < K && !any_step; ++k) any_step = is_step(k);
   if (!any_step) return out;
-  // Per-sample rate of each increment between consecutive finite samples, and which are steps.
+  // Per-sample rate of each increment, and which are steps.
   std::vector<double> rate(K, kNaN);
   std::vector<bool> step(K, false);
   for (size_t k = 1; k < K; ++k) {
-    const double inc = x[idx[k]] - x[idx[k - 1]];
-    rate[k] = inc / static_cast<double>(idx[k] - idx[k - 1]);
-    step[k] = std::fabs(inc) > threshold;
+    rate[k] = increment(k) / static_cast<double>(idx[k] - idx[k - 1]);
+    step[k] = is_step(k);
   }
   double offset = 0.0;
   size_t next = 0;  // first index of out not yet shifted by the current offset
