@@ -104,8 +104,10 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &r
   // y = -los . dx + dclock: solve, then drop the worst satellite while it looks like a slip.
   // By the 4 x 4 normal equations (Cholesky): this runs every epoch, and a QR of the n x 4
   // design cost several times as much. Line-of-sight geometry of four or more satellites is
-  // conditioned far within what squaring the condition number can afford; a degenerate one
-  // (LLT fails) is solved by column-pivoting QR.
+  // conditioned far within what squaring the condition number can afford (N's condition is
+  // 1e2-1e4); a geometry near degenerate, where it would not be (LLT fails, or its pivots
+  // span more than 1e8, a lower bound of N's condition), is solved by column-pivoting QR
+  // as before.
   const auto fit = [&](int &worst) -> std::pair<Eigen::Vector4d, double> {
     const int n = static_cast<int>(obs.size());
     const auto row = [&](int i) {
@@ -121,8 +123,9 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &r
       b += h * obs[i].y;
     }
     const Eigen::LLT<Eigen::Matrix4d> llt(N);
+    const Eigen::Vector4d pivots = llt.matrixLLT().diagonal().array().square();
     Eigen::Vector4d x;
-    if (llt.info() == Eigen::Success) {
+    if (llt.info() == Eigen::Success && pivots.minCoeff() > 1e-8 * pivots.maxCoeff()) {
       x = llt.solve(b);
     } else {
       Eigen::MatrixX4d A(n, 4);
