@@ -56,35 +56,31 @@ Deviations deviations(const std::vector<double> &x, double tau0_s, int m) {
       if (i >= mm) window -= d(i - mm);
       if (i + 1 >= mm) m_sum += window * window;
     }
-    const long n_a = static_cast<long>(L), n_m = want_mdev ? static_cast<long>(L - mm + 1) : 0;
-    const double m2 = static_cast<double>(m) * m, t2 = tau0_s * tau0_s;
-    out.n_adev = n_a;
-    out.n_mdev = n_m;
-    out.adev = std::sqrt(a_sum / n_a / (2.0 * m2 * t2));
-    if (n_m > 0) out.mdev = std::sqrt(m_sum / n_m / (2.0 * m2 * m2 * t2));
-    return out;
-  }
-  long bad = 0;
-  for (size_t i = 0; i < L; ++i) {
-    const double di = d(i);
-    if (finite(di)) {
-      a_sum += di * di;
-      ++out.n_adev;
-      window += di;
-    } else {
-      ++bad;
-    }
-    if (!want_mdev) continue;
-    if (i >= mm) {
-      const double old = d(i - mm);
-      if (finite(old))
-        window -= old;
-      else
-        --bad;
-    }
-    if (i + 1 >= mm && bad == 0) {
-      m_sum += window * window;
-      ++out.n_mdev;
+    out.n_adev = static_cast<long>(L);
+    out.n_mdev = want_mdev ? static_cast<long>(L - mm + 1) : 0;
+  } else {
+    long bad = 0;
+    for (size_t i = 0; i < L; ++i) {
+      const double di = d(i);
+      if (finite(di)) {
+        a_sum += di * di;
+        ++out.n_adev;
+        window += di;
+      } else {
+        ++bad;
+      }
+      if (!want_mdev) continue;
+      if (i >= mm) {
+        const double old = d(i - mm);
+        if (finite(old))
+          window -= old;
+        else
+          --bad;
+      }
+      if (i + 1 >= mm && bad == 0) {
+        m_sum += window * window;
+        ++out.n_mdev;
+      }
     }
   }
   const double m2 = static_cast<double>(m) * m, t2 = tau0_s * tau0_s;
