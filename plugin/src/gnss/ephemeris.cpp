@@ -70,9 +70,6 @@ double clock_at(const Ephemeris &eph, const GpsTime &t, double sin_ecc, double f
 
 }  // namespace
 
-// [GPS] Table 20-IV, "Kepler's equation of eccentric anomaly (may be solved by iteration)":
-// Newton's method from E = M converges quadratically for the small eccentricities of
-// navigation orbits (3-5 steps); the iteration cap only guards absurd input.
 namespace {
 
 // sin and cos of x - d from s = sin x, c = cos x: the series of d to the fourth order,
@@ -91,8 +88,11 @@ void sincos_less(double s, double c, double d, double &sin_out, double &cos_out)
   cos_out = c * cd + s * sd;
 }
 
-// Kepler's equation by Newton, with sin E and cos E at the root: the last iteration's sine
-// and cosine, carried over its (tiny) final step.
+// [GPS] Table 20-IV, "Kepler's equation of eccentric anomaly (may be solved by iteration)":
+// Newton's method from E = M (or a nearby guess) converges quadratically for the small
+// eccentricities of navigation orbits (3-5 steps from M); the iteration cap only guards
+// absurd input. Also gives sin E and cos E at the root: the last iteration's sine and
+// cosine, carried over its (tiny) final step.
 double solve_kepler(double mean_anomaly_rad, double e, double guess_rad, double &sin_e,
                     double &cos_e) {
   double ecc = std::isfinite(guess_rad) ? guess_rad : mean_anomaly_rad;
