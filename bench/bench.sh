@@ -5,8 +5,11 @@
 #
 # Fairness: .gz inputs are decompressed once into a temp folder before any timing; both
 # engines read the same uncompressed files (warm page cache: one untimed warm-up run each).
-# Wall time per run from date +%s%N around the process, peak RSS from GNU time (%M); with
-# hyperfine installed its mean +- sigma is reported as well.
+# The two engines run in turn (bench/pairs.py: interleaved rounds, the order reversed every other
+# round, so the machine's drift slows both alike); per run the wall time from spawn to exit and
+# the process's own CPU time and peak RSS (wait4's rusage, microseconds, no wrapper inside the
+# measurement). Medians decide the ratios. With hyperfine installed its mean +- sigma is
+# reported as well.
 #
 # usage: bench/bench.sh [--bin DIR] [--data DIR] [--out DIR] [--runs N] [--only NAME[,NAME]]
 #                       [--rnx2rtkp PATH] [--apvt-config FILE.ini] [--pin CPU]
@@ -47,8 +50,7 @@ OUT=$(cd "$OUT" && pwd)
 TMP=$(mktemp -d "${TMPDIR:-/tmp}/apvt-bench.XXXXXX")
 trap 'rm -rf "$TMP"' EXIT
 
-GNU_TIME=""
-if /usr/bin/time -f %M true >/dev/null 2>&1; then GNU_TIME=/usr/bin/time; fi
+command -v python3 >/dev/null || { echo "bench: python3 not found (bench/pairs.py times the runs)" >&2; exit 2; }
 HYPERFINE=$(command -v hyperfine || true)
 
 APVT_READY=0
@@ -62,34 +64,9 @@ else
   echo "bench: warning: $BIN/apvt-solve --help fails; timing rnx2rtkp only" >&2
 fi
 
-echo "host: $(uname -srm), $(nproc) CPU(s); runs per engine: $RUNS (+1 warm-up)${PIN:+; pinned to CPU $PIN}"
-echo "timer: date +%s%N wall${GNU_TIME:+, peak RSS via $GNU_TIME}${HYPERFINE:+, plus $HYPERFINE}"
+echo "host: $(uname -srm), $(nproc) CPU(s); runs per engine: $RUNS (+1 warm-up), interleaved${PIN:+; pinned to CPU $PIN}"
+echo "timer: bench/pairs.py (wall spawn to exit, CPU and peak RSS from wait4)${HYPERFINE:+, plus $HYPERFINE}"
 echo
-
-# time_runs NAME LOG CMD...: prints "mean_s min_s max_s rss_kb" over RUNS runs (+1 warm-up).
-time_runs() {
-  local name=$1 log=$2
-  shift 2
-  if [[ -n "$PIN" ]]; then set -- taskset -c "$PIN" "$@"; fi
-  "$@" >"$log" 2>&1 || { echo "bench: $name failed (see $log)" >&2; return 1; }
-  local i t0 t1 rss maxrss=0 times=()
-  for ((i = 0; i < RUNS; i++)); do
-    t0=$(date +%s%N)
-    if [[ -n "$GNU_TIME" ]]; then
-      "$GNU_TIME" -f %M -o "$TMP/rss" "$@" >"$log" 2>&1 || return 1
-      rss=$(tail -1 "$TMP/rss")
-    else
-      "$@" >"$log" 2>&1 || return 1
-      rss=0
-    fi
-    t1=$(date +%s%N)
-    times+=("$((t1 - t0))")
-    ((rss > maxrss)) && maxrss=$rss
-  done
-  printf '%s\n' "${times[@]}" | awk -v rss="$maxrss" '
-    { s += $1; if (NR == 1 || $1 < mn) mn = $1; if ($1 > mx) mx = $1 }
-    END { printf "%.4f %.4f %.4f %d\n", s / NR / 1e9, mn / 1e9, mx / 1e9, rss }'
-}
 
 ROWS=()
 for entry in "${APVT_DATASETS[@]}"; do
@@ -119,44 +96,52 @@ for entry in "${APVT_DATASETS[@]}"; do
     rtk_cmd=("$RNX2RTKP" -k "$dir/rtklib.conf" -o "$dir/rtklib.pos" "$obs_t" "$nav_t")
   fi
 
-  a_res="- - - -"
-  r_res="- - - -"
-  if [[ ${#apvt_cmd[@]} -gt 0 ]]; then
-    a_res=$(time_runs apvt-solve "$dir/apvt.log" "${apvt_cmd[@]}") || a_res="- - - -"
-  fi
-  if [[ ${#rtk_cmd[@]} -gt 0 ]]; then
-    r_res=$(time_runs rnx2rtkp "$dir/rtklib.log" "${rtk_cmd[@]}") || r_res="- - - -"
+  pair=()
+  [[ ${#apvt_cmd[@]} -gt 0 ]] && pair+=("apvt-solve=$(printf '%q ' "${apvt_cmd[@]}")")
+  [[ ${#rtk_cmd[@]} -gt 0 ]] && pair+=("rnx2rtkp=$(printf '%q ' "${rtk_cmd[@]}")")
+  a_res="- - - - - - -"
+  r_res="- - - - - - -"
+  if [[ ${#pair[@]} -gt 0 ]]; then
+    if res=$(python3 "$ROOT/bench/pairs.py" --runs "$RUNS" ${PIN:+--pin "$PIN"} --log "$dir" "${pair[@]}"); then
+      while read -r n rest; do
+        [[ $n == apvt-solve ]] && a_res=$rest
+        [[ $n == rnx2rtkp ]] && r_res=$rest
+      done <<<"$res"
+    else
+      echo "bench: $name: a run failed (logs in $dir)" >&2
+    fi
   fi
   if [[ -n "$HYPERFINE" ]]; then
     hf=(--runs "$RUNS" --warmup 1 --export-json "$dir/hyperfine.json" --style basic)
     hcmds=()
-    [[ "$a_res" != "- - - -" ]] && hcmds+=(-n apvt-solve "$(printf '%q ' "${apvt_cmd[@]}")")
-    [[ "$r_res" != "- - - -" ]] && hcmds+=(-n rnx2rtkp "$(printf '%q ' "${rtk_cmd[@]}") 2>/dev/null")
+    [[ "$a_res" != "- - - - - - -" ]] && hcmds+=(-n apvt-solve "$(printf '%q ' "${apvt_cmd[@]}")")
+    [[ "$r_res" != "- - - - - - -" ]] && hcmds+=(-n rnx2rtkp "$(printf '%q ' "${rtk_cmd[@]}") 2>/dev/null")
     if [[ ${#hcmds[@]} -gt 0 ]]; then
       "$HYPERFINE" "${hf[@]}" "${hcmds[@]}" 2>&1 | grep -E 'Time|Range|±|faster|^Benchmark' || true
     fi
   fi
 
-  read -r a_mean a_min a_max a_rss <<<"$a_res"
-  read -r r_mean r_min r_max r_rss <<<"$r_res"
-  row=$(awk -v n="$name" -v ep="$nepochs" -v am="$a_mean" -v amin="$a_min" -v amax="$a_max" \
-    -v ar="$a_rss" -v rm="$r_mean" -v rmin="$r_min" -v rmax="$r_max" -v rr="$r_rss" '
+  read -r a_med a_mean a_min a_max a_cpu a_cpumean a_rss <<<"$a_res"
+  read -r r_med r_mean r_min r_max r_cpu r_cpumean r_rss <<<"$r_res"
+  row=$(awk -v n="$name" -v ep="$nepochs" -v am="$a_med" -v amin="$a_min" -v amax="$a_max" \
+    -v ac="$a_cpu" -v ar="$a_rss" -v rm="$r_med" -v rmin="$r_min" -v rmax="$r_max" -v rc="$r_cpu" \
+    -v rr="$r_rss" '
     function f(x, p) { return (x == "-" || x == "") ? "n/a" : sprintf(p, x) }
     function eps(t) { return (t == "-" || t + 0 <= 0) ? "n/a" : sprintf("%.0f", ep / t) }
     function mb(k) { return (k == "-" || k + 0 <= 0) ? "n/a" : sprintf("%.1f", k / 1024) }
+    function ratio(a, r) { return (a == "-" || r == "-" || a + 0 <= 0) ? "n/a" : sprintf("%.2f", r / a) }
     BEGIN {
-      ratio = (am == "-" || rm == "-" || am + 0 <= 0) ? "n/a" : sprintf("%.2f", rm / am)
-      printf "%-9s %-10s %8s %8s %8s %8s %9s\n", n, "apvt-solve", f(am, "%.3f"), f(amin, "%.3f"), f(amax, "%.3f"), mb(ar), eps(am)
-      printf "%-9s %-10s %8s %8s %8s %8s %9s\n", n, "rnx2rtkp", f(rm, "%.3f"), f(rmin, "%.3f"), f(rmax, "%.3f"), mb(rr), eps(rm)
-      printf "%-9s speed ratio rnx2rtkp/apvt = %s (>1: apvt faster)", n, ratio
+      printf "%-9s %-10s %8s %8s %8s %8s %8s %9s\n", n, "apvt-solve", f(am, "%.3f"), f(amin, "%.3f"), f(amax, "%.3f"), f(ac, "%.3f"), mb(ar), eps(am)
+      printf "%-9s %-10s %8s %8s %8s %8s %8s %9s\n", n, "rnx2rtkp", f(rm, "%.3f"), f(rmin, "%.3f"), f(rmax, "%.3f"), f(rc, "%.3f"), mb(rr), eps(rm)
+      printf "%-9s speed ratio rnx2rtkp/apvt (>1: apvt faster): wall %s, CPU %s", n, ratio(am, rm), ratio(ac, rc)
     }')
   ROWS+=("$row")
   echo
 done
 
 {
-  echo "Summary: wall time over $RUNS runs after 1 warm-up (s), peak RSS (MiB), epochs per second"
-  printf '%-9s %-10s %8s %8s %8s %8s %9s\n' "data set" engine mean min max "RSS MiB" epochs/s
+  echo "Summary: $RUNS interleaved runs per engine after 1 warm-up each: wall median/min/max and CPU median (s), peak RSS (MiB), epochs per second (by the wall median)"
+  printf '%-9s %-10s %8s %8s %8s %8s %8s %9s\n' "data set" engine wall min max CPU "RSS MiB" epochs/s
   for r in "${ROWS[@]}"; do echo "$r"; done
   echo "(decompression of .gz inputs done once beforehand and not timed; both read the same files)"
 } | tee "$OUT/summary.txt"
