@@ -7,8 +7,8 @@
 # engines read the same uncompressed files (warm page cache: one untimed warm-up run each).
 # The two engines run in turn (bench/pairs.py: interleaved rounds, the order reversed every other
 # round, so the machine's drift slows both alike); per run the wall time from spawn to exit and
-# the process's own CPU time and peak RSS (wait4's rusage, microseconds, no wrapper inside the
-# measurement). Medians decide the ratios. With hyperfine installed its mean +- sigma is
+# the process's own CPU time (wait4's rusage, microseconds, no wrapper inside the measurement);
+# peak RSS from the warm-up run under GNU time. Medians decide the ratios. With hyperfine installed its mean +- sigma is
 # reported as well.
 #
 # usage: bench/bench.sh [--bin DIR] [--data DIR] [--out DIR] [--runs N] [--only NAME[,NAME]]
@@ -31,7 +31,7 @@ RNX2RTKP=$(command -v rnx2rtkp || echo /usr/bin/rnx2rtkp)
 APVT_CONFIG=""
 PIN=""
 
-usage() { sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,18p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 
 while [[ $# -gt 0 ]]; do
   if bench_option "$1" "${2-}"; then shift 2; continue; fi
