@@ -194,6 +194,7 @@ void BaroAltimeter::reset() {
   still_since_ = GpsTime();
   cal_ = BaroCalibrationEpoch();
   dirty_ = false;
+  drift_dirty_ = true;
 }
 
 double BaroAltimeter::age_sigma_m(double age_s) const {
@@ -231,7 +232,7 @@ bool BaroAltimeter::calibrate(const GpsTime &t, double gnss_height_m, double gns
         break;
       drift_.push_back({it->time, it->pressure_pa, it->temperature_k, still_});
       while (it->time - drift_.front().t > cfg_.drift_window_s) drift_.pop_front();
-      dirty_ = true;
+      dirty_ = drift_dirty_ = true;
       break;
     }
   }
@@ -279,7 +280,13 @@ BaroCalibrationEpoch BaroAltimeter::calibration_epoch() const {
   cal_.p0_pa = ref.p_pa;
   cal_.t0_k = ref.t_k;
   cal_.sigma_m = std::sqrt(sum_var / n / n_eff);
-  cal_.drift_mps = drift_slope();
+  // The slope's points are sensor samples (one per 5 min at a station), the window's are epochs:
+  // refitted only when a sample came or went.
+  if (drift_dirty_) {
+    drift_mps_ = drift_slope();
+    drift_dirty_ = false;
+  }
+  cal_.drift_mps = drift_mps_;
   return cal_;
 }
 

@@ -301,6 +301,8 @@ class BaroAltimeter {
   double drift_m(double slope_mps, double age_s) const;
   mutable BaroCalibrationEpoch cal_;
   mutable bool dirty_ = false;
+  mutable double drift_mps_ = 0.0;  ///< drift_slope() of drift_ as it is
+  mutable bool drift_dirty_ = true;
 };
 
 }  // namespace apvt
