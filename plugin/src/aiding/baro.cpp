@@ -370,36 +370,40 @@ BaroRate baro_vertical_rate(const std::deque<MetSample> &samples, const GpsTime 
       window_s = std::max(window_s, t - it->time + 1e-6);
       break;
     }
+  // The samples in the window, newest first, as (time relative to t, pressure): visited three
+  // times (means, centred sums, scatter) instead of being copied out.
+  const auto each = [&](auto &&f) {
+    for (auto it = samples.rbegin(); it != samples.rend(); ++it) {
+      const double age = t - it->time;
+      if (age < 0) continue;
+      if (age >= window_s) break;
+      if (std::isfinite(it->pressure_pa)) f(-age, *it);
+    }
+  };
   double st = 0, sp = 0, n = 0, t_lo = kNaN, t_hi = kNaN, mean_t = 0, mean_k = 0;
-  std::vector<std::pair<double, double>> pts;
-  for (auto it = samples.rbegin(); it != samples.rend(); ++it) {
-    const double age = t - it->time;
-    if (age < 0) continue;
-    if (age >= window_s) break;
-    if (!std::isfinite(it->pressure_pa)) continue;
-    pts.push_back({-age, it->pressure_pa});
-    st += -age;
-    sp += it->pressure_pa;
-    mean_k += std::isfinite(it->temperature_k) ? it->temperature_k : 288.15;
+  each([&](double x, const MetSample &m) {
+    st += x;
+    sp += m.pressure_pa;
+    mean_k += std::isfinite(m.temperature_k) ? m.temperature_k : 288.15;
     n += 1;
-    t_hi = std::isnan(t_hi) ? -age : std::max(t_hi, -age);
-    t_lo = std::isnan(t_lo) ? -age : std::min(t_lo, -age);
-  }
+    t_hi = std::isnan(t_hi) ? x : std::max(t_hi, x);
+    t_lo = std::isnan(t_lo) ? x : std::min(t_lo, x);
+  });
   if (n < 3 || !(t_hi - t_lo >= 2.0)) return out;
   mean_t = st / n;
   const double mean_p = sp / n;
   mean_k /= n;
   double stt = 0, stp = 0;
-  for (const auto &q : pts) {
-    stt += (q.first - mean_t) * (q.first - mean_t);
-    stp += (q.first - mean_t) * (q.second - mean_p);
-  }
+  each([&](double x, const MetSample &m) {
+    stt += (x - mean_t) * (x - mean_t);
+    stp += (x - mean_t) * (m.pressure_pa - mean_p);
+  });
   const double slope = stp / stt;
   double ss = 0;
-  for (const auto &q : pts) {
-    const double r = q.second - mean_p - slope * (q.first - mean_t);
+  each([&](double x, const MetSample &m) {
+    const double r = m.pressure_pa - mean_p - slope * (x - mean_t);
     ss += r * r;
-  }
+  });
   // Two points leave no scatter to judge by: 3 are required; with them, at least 1 Pa of noise.
   const double noise2 = std::max(ss / (n - 2), 1.0);
   const double slope_sigma = std::sqrt(noise2 / stt);

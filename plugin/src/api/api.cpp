@@ -18,6 +18,9 @@ struct apvt_engine {
   apvt::Engine engine;
   std::vector<apvt::SatId> last_used;  // of the last solve, for apvt_last_sats_used()
   std::vector<apvt_sat_info> last_info;  // ... and apvt_last_sat_info()
+  // The epoch handed to the engine, kept between calls so that its per-satellite buffers are
+  // reused (a receiver calls apvt_solve at its epoch rate for months).
+  apvt::ObsEpoch epoch;
 };
 
 namespace {
@@ -197,18 +200,21 @@ apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *
     if (!e || !in || !out || in->n_obs > APVT_MAX_OBS || !valid_week(in->week) ||
         !std::isfinite(in->tow_s) || in->tow_s < 0 || in->tow_s >= apvt::kSecondsPerWeek)
       return APVT_ERR_ARGUMENT;
-    apvt::ObsEpoch ep;
+    apvt::ObsEpoch &ep = e->epoch;
     ep.time = apvt::GpsTime{in->week, in->tow_s};
-    ep.sats.reserve(in->n_obs);
+    // The last epoch's entries are reused with their buffers; any beyond this one's are dropped.
+    size_t n_sats = 0;
     for (uint32_t i = 0; i < in->n_obs; ++i) {
       const apvt_observation &o = in->obs[i];
       const apvt::SatId sat{to_sys(o.system), o.prn};
       // One SatObs per satellite with every signal given for it, as the RINEX reader builds.
-      auto so = std::find_if(ep.sats.begin(), ep.sats.end(),
+      auto so = std::find_if(ep.sats.begin(), ep.sats.begin() + n_sats,
                              [&](const apvt::SatObs &x) { return x.sat == sat; });
-      if (so == ep.sats.end()) {
-        ep.sats.push_back(apvt::SatObs{sat, {}});
-        so = ep.sats.end() - 1;
+      if (so == ep.sats.begin() + n_sats) {
+        if (n_sats == ep.sats.size()) ep.sats.emplace_back();
+        so = ep.sats.begin() + n_sats++;
+        so->sat = sat;
+        so->values.clear();
         so->values.reserve(4);  // a code and its carrier, Doppler and C/N0: one allocation
       }
       apvt::ObsValue v;
@@ -234,6 +240,7 @@ apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *
         so->values.push_back(x);
       }
     }
+    ep.sats.resize(n_sats);
     apvt::Solution s;
     const apvt_status st = api_status(e->engine.solve(ep, s));
     if (st == APVT_ERR_OUT_OF_ORDER) return st;

@@ -187,6 +187,7 @@ AidingInput Engine::aiding_at(const GpsTime &t) {
     // Same epochs as the clock and the height: the latest calibration fix for the endpoint
     // predictor, the averaging window otherwise.
     const double window = chosen_ == 0 ? 0.0 : cfg_.clock_window_s;
+    a.range_bias_m.reserve(residuals_.size());
     for (const auto &kv : residuals_) {
       double sum = 0;
       int n = 0;
