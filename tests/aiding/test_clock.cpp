@@ -265,6 +265,14 @@ static void test_identify(void **) {
     assert_int_equal(static_cast<int>(id.type), static_cast<int>(c.expect));
     assert_int_equal(static_cast<int>(id.b1_table.size()), 5);
     assert_near(id.mu, noise_mu(c.expect), 0.0);
+    // Given the stability table of the same log (as the engine does), the same answer to the
+    // bit: its deviations are the ones identify_noise would compute.
+    const StabilityTable table = stability_table(c.x, 1.0);
+    const NoiseId k = identify_noise(c.x, 1.0, 1, &table);
+    assert_int_equal(static_cast<int>(k.type), static_cast<int>(id.type));
+    assert_true(k.b1_measured == id.b1_measured);
+    assert_int_equal(k.rn_n, id.rn_n);
+    assert_true(k.rn_measured == id.rn_measured || (std::isnan(k.rn_measured) && std::isnan(id.rn_measured)));
   }
   // White PM: for discrete white PM 2(N+1)/(3N) is the exact expectation of the ratio's parts
   // (E[s_N^2] = 2 sigma^2 (N+1)/N, AVAR = 3 sigma^2). Tolerance: each variance comes from ~N

@@ -195,7 +195,8 @@ double b1_theory(long n, double mu) {
   return N * (1.0 - std::pow(N, mu)) / (2.0 * (N - 1.0) * (1.0 - std::pow(2.0, mu)));
 }
 
-B1Measurement b1_measured(const std::vector<double> &x_s, double tau0_s, int m) {
+B1Measurement b1_measured(const std::vector<double> &x_s, double tau0_s, int m,
+                          const StabilityTable *known) {
   B1Measurement r;
   if (m < 1 || tau0_s <= 0 || x_s.size() < 3) return r;
   const size_t mm = static_cast<size_t>(m);
@@ -212,7 +213,8 @@ B1Measurement b1_measured(const std::vector<double> &x_s, double tau0_s, int m) 
   double ss = 0.0;
   for (double v : y) ss += (v - mean) * (v - mean);
   r.classical_var = ss / static_cast<double>(y.size() - 1);
-  const double adev = overlapping_adev(x_s, tau0_s, m);
+  const StabilityPoint *p = known ? known->at_m(m) : nullptr;
+  const double adev = p ? p->adev : overlapping_adev(x_s, tau0_s, m);
   r.allan_var = adev * adev;
   if (finite(r.allan_var) && r.allan_var > 0) r.b1 = r.classical_var / r.allan_var;
   return r;
@@ -229,11 +231,12 @@ double rn_theory(NoiseType t, int n) {
   return kNaN;
 }
 
-NoiseId identify_noise(const std::vector<double> &x_s, double tau0_s, int m, int rn_min_n) {
+NoiseId identify_noise(const std::vector<double> &x_s, double tau0_s, int m,
+                       const StabilityTable *known, int rn_min_n) {
   NoiseId id;
   id.m = m;
   id.tau_s = m * tau0_s;
-  const B1Measurement b = b1_measured(x_s, tau0_s, m);
+  const B1Measurement b = b1_measured(x_s, tau0_s, m, known);
   id.n = b.n;
   id.b1_measured = b.b1;
   static const double kMus[] = {-2.0, -1.0, 0.0, 1.0, 2.0};
@@ -259,7 +262,9 @@ NoiseId identify_noise(const std::vector<double> &x_s, double tau0_s, int m, int
   // R(n) = MVAR / AVAR separates the two mu = -2 noises.
   const int n = std::max(m, rn_min_n);
   if (x_s.size() < 3 * static_cast<size_t>(n) + 1) return id;
-  const double a = overlapping_adev(x_s, tau0_s, n), md = modified_adev(x_s, tau0_s, n);
+  const StabilityPoint *p = known ? known->at_m(n) : nullptr;
+  const double a = p ? p->adev : overlapping_adev(x_s, tau0_s, n);
+  const double md = p ? p->mdev : modified_adev(x_s, tau0_s, n);
   if (!finite(a) || !finite(md) || a <= 0 || md <= 0) return id;
   id.rn_n = n;
   id.rn_measured = (md / a) * (md / a);

@@ -105,7 +105,10 @@ struct B1Measurement {
   double classical_var = kNaN;
   double allan_var = kNaN;
 };
-B1Measurement b1_measured(const std::vector<double> &x_s, double tau0_s, int m);
+/// known: a stability_table of the same x_s, whose deviations are used where it has them
+/// (the identification runs beside the table and would otherwise compute them again).
+B1Measurement b1_measured(const std::vector<double> &x_s, double tau0_s, int m,
+                          const StabilityTable *known = nullptr);
 
 /// Expected R(n) = MVAR/AVAR at tau = n tau0 for the two mu = -2 noises (SP 1065, R(n) noise
 /// identification, after its AVAR and MVAR tables; NIST TN 1337 Fig. 2): white PM 1/n; flicker PM
@@ -135,7 +138,9 @@ struct NoiseId {
 /// for every noise, and at n = 2 the two theoretical values are within 3 %, so R is measured
 /// at n = max(m, rn_min_n) (default 8, where white PM gives 0.125 and flicker PM 0.31): this
 /// assumes the PM noise type does not change between tau and n tau0.
-NoiseId identify_noise(const std::vector<double> &x_s, double tau0_s, int m, int rn_min_n = 8);
+/// known as for b1_measured.
+NoiseId identify_noise(const std::vector<double> &x_s, double tau0_s, int m,
+                       const StabilityTable *known = nullptr, int rn_min_n = 8);
 
 // ---------------------------------------------------------------------------------------------
 // Confidence of the ADEV estimate (SP 1065, confidence intervals)

@@ -144,7 +144,7 @@ void Engine::choose_predictor() {
       p->set_rate(status_.clock_rate_mps, status_.clock_rate_sigma_mps);
     }
   if (fixed_predictor_) return;
-  status_.noise = identify_noise(x, series.tau0_s, 1);
+  status_.noise = identify_noise(x, series.tau0_s, 1, &table);
   const std::unique_ptr<ClockPredictor> probe = make_predictor_for(status_.noise.type);
   for (int k = 0; k < kKinds; ++k)
     if (std::strcmp(probe->name(), kKindNames[k]) == 0) chosen_ = k;
