@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 
 namespace apvt {
 
@@ -376,7 +377,8 @@ GpsTime known_from(const Ephemeris &eph, const GpsTime &start) {
 
 const char *EphemerisStore::add(const Ephemeris &eph) {
   if (const char *problem = ephemeris_problem(eph)) return problem;
-  std::vector<Ephemeris> &v = by_sat_[eph.sat];
+  Records &r = by_sat_[eph.sat];
+  std::vector<Ephemeris> &v = r.by_toe;
   auto it = std::lower_bound(v.begin(), v.end(), eph, toe_less);
   for (auto j = it; j != v.end() && j->toe == eph.toe; ++j) {
     if (j->iode != eph.iode) continue;
@@ -388,8 +390,7 @@ const char *EphemerisStore::add(const Ephemeris &eph) {
   }
   auto pos = std::upper_bound(v.begin(), v.end(), eph, toe_less);
   v.insert(pos, eph);
-  double &mv = max_validity_s_[eph.sat];
-  mv = std::max(mv, validity_s(eph));
+  r.max_validity_s = std::max(r.max_validity_s, validity_s(eph));
   note_expiry(eph);
   if (have_now_ && v.size() > kMaxPerSatellite) {
     // Only a store asked in time order (a live one) is capped: an offline store holds its
@@ -417,25 +418,20 @@ void EphemerisStore::forget_before(const GpsTime &t) {
   if (have_expiry_ && t - first_expiry_ <= 0) return;  // NaN: sweep
   have_expiry_ = false;
   for (auto it = by_sat_.begin(); it != by_sat_.end();) {
-    std::vector<Ephemeris> &v = it->second;
+    std::vector<Ephemeris> &v = it->second.by_toe;
     v.erase(std::remove_if(v.begin(), v.end(),
                            [&](const Ephemeris &e) { return t - e.toe > validity_s(e); }),
             v.end());
     for (const Ephemeris &e : v) note_expiry(e);
-    if (v.empty()) {
-      max_validity_s_.erase(it->first);
-      it = by_sat_.erase(it);
-    } else {
-      ++it;
-    }
+    it = v.empty() ? by_sat_.erase(it) : std::next(it);
   }
 }
 
 const Ephemeris *EphemerisStore::select(const SatId &sat, const GpsTime &t) const {
   const auto found = by_sat_.find(sat);
   if (found == by_sat_.end()) return nullptr;
-  const std::vector<Ephemeris> &v = found->second;
-  const double cap = max_validity_s_.at(sat);
+  const std::vector<Ephemeris> &v = found->second.by_toe;
+  const double cap = found->second.max_validity_s;
 
   const Ephemeris *best = nullptr;
   double best_dt = 0;
@@ -448,9 +444,8 @@ const Ephemeris *EphemerisStore::select(const SatId &sat, const GpsTime &t) cons
     }
   };
   // First record with toe >= t; scan outwards while the distance can still win.
-  Ephemeris key;
-  key.toe = t;
-  const auto mid = std::lower_bound(v.begin(), v.end(), key, toe_less);
+  const auto mid = std::lower_bound(v.begin(), v.end(), t,
+                                    [](const Ephemeris &e, const GpsTime &x) { return e.toe < x; });
   for (auto it = mid; it != v.end(); ++it) {
     const double adt = it->toe - t;
     if (adt > cap || (best && adt > best_dt + kTieTol_s)) break;
@@ -467,7 +462,7 @@ const Ephemeris *EphemerisStore::select(const SatId &sat, const GpsTime &t) cons
 
 size_t EphemerisStore::size() const {
   size_t n = 0;
-  for (const auto &kv : by_sat_) n += kv.second.size();
+  for (const auto &kv : by_sat_) n += kv.second.by_toe.size();
   return n;
 }
 

@@ -82,8 +82,11 @@ class EphemerisStore {
   static constexpr size_t kMaxPerSatellite = 32;
 
  private:
-  std::map<SatId, std::vector<Ephemeris>> by_sat_;  ///< sorted by toe
-  std::map<SatId, double> max_validity_s_;          ///< bounds the scan in select()
+  struct Records {
+    std::vector<Ephemeris> by_toe;  ///< sorted by toe
+    double max_validity_s = 0;      ///< of any record stored: bounds the scan in select()
+  };
+  std::map<SatId, Records> by_sat_;
   GpsTime now_;                                     ///< of the last forget_before()
   bool have_now_ = false;
   // No record expires before this (toe + validity, the earliest stored): forget_before() is
