@@ -301,6 +301,27 @@ void test_age_sigma(void **) {
   assert_true(b.stale && b.valid && b.calibrated);
   assert_near(b.height_m, 300.0, 1e-9);
   assert_near(b.sigma_m, std::hypot(2.0, 6.97), 1e-12);
+
+  // Between samples the sensor has not seen the motion since the last one: the hold term,
+  // the rate the barometer measures (1 m/s climb here) times the sample's age (30 s).
+  BaroConfig mc;
+  mc.conditioner.history_s = 0;
+  BaroAltimeter m(mc);
+  for (int i = 0; i <= 600; i += 60) m.push(sample(i, iso_pressure(300.0 + i), kIsoT));
+  assert_true(m.calibrate(kT0, 300.0, 2.0, 2.0));
+  assert_near(m.height(kT0).sigma_m, 2.0, 1e-12);  // on a sample: no hold term
+  b = m.height(kT0 + 330.0);
+  assert_true(b.valid);
+  const double sa = m.age_sigma_m(330.0);
+  const double hold = std::sqrt(b.sigma_m * b.sigma_m - 4.0 - sa * sa);
+  std::printf("hold term 30 s after a sample of a 1 m/s climb: %.3f m\n", hold);
+  assert_near(hold, 30.0, 0.3);
+  // Standing still the term is the rate's own uncertainty only (1 Pa over 2 min: mm).
+  BaroAltimeter still(mc);
+  for (int i = 0; i <= 600; i += 60) still.push(sample(i, iso_pressure(300.0), kIsoT));
+  assert_true(still.calibrate(kT0, 300.0, 2.0, 2.0));
+  b = still.height(kT0 + 330.0);
+  assert_near(b.sigma_m, std::hypot(2.0, sa), 0.01);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -373,7 +394,7 @@ void test_conditioner_motion_and_steps(void **) {
 }
 
 void test_conditioner_interpolation_and_stale(void **) {
-  BaroConditionerConfig cfg;  // 600 s, for 5-min met files
+  BaroConditionerConfig cfg;  // the age limit from the sampling: twice 300 s here
   BaroConditioner c(cfg);
   BaroSample s = c.at(kT0);
   assert_false(s.valid);
@@ -408,6 +429,35 @@ void test_conditioner_interpolation_and_stale(void **) {
   assert_false(c.at(kT0 + 1300.0).valid);
   assert_true(c.at(kT0 + 1200.0).valid);
   assert_true(c.at(kT0 + 1400.0).valid);
+
+  // The limit follows the sensor's own interval (the median of the last ones, so a lost
+  // sample does not set it), and an explicit one overrides it.
+  {
+    BaroConditionerConfig file;  // a station's met file at 30 min, one record lost (at 90 min),
+    file.history_s = 0;          // all pushed before the queries
+    BaroConditioner m(file);
+    assert_false(m.at(kT0).valid);
+    m.push(sample(0, 100000.0, 280.0));
+    assert_true(m.at(kT0).valid);  // one sample: valid at its own time only, as its
+    assert_false(m.at(kT0 + 1.0).valid);  // interval is not known yet
+    for (double t_s : {1800.0, 3600.0, 7200.0, 9000.0}) m.push(sample(t_s, 100000.0, 280.0));
+    s = m.at(kT0 + 900.0);
+    assert_true(s.valid);
+    assert_near(s.max_age_s, 3600.0, 0.0);
+    assert_true(m.at(kT0 + 5400.0).valid);  // the lost record: 30 min from both neighbours
+    assert_true(m.at(kT0 + 9000.0 + 3600.0).valid);
+    assert_false(m.at(kT0 + 9000.0 + 3601.0).valid);
+    BaroConditionerConfig fixed;
+    fixed.max_sample_age_s = 600.0;
+    BaroConditioner f(fixed);
+    for (double t_s : {0.0, 1800.0, 3600.0}) f.push(sample(t_s, 100000.0, 280.0));
+    assert_false(f.at(kT0 + 900.0).valid);
+    assert_near(f.at(kT0 + 900.0).max_age_s, 600.0, 0.0);
+    BaroConditioner hz;  // 1 Hz
+    for (int i = 0; i < 20; ++i) hz.push(sample(i, 100000.0, 280.0));
+    assert_true(hz.at(kT0 + 21.0).valid);
+    assert_false(hz.at(kT0 + 21.5).valid);
+  }
 
   // A live sensor: a few seconds of max age, and the history bounded.
   BaroConditionerConfig live;

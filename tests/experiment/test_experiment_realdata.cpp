@@ -6,6 +6,7 @@
 //  - Both days (USNO; ESBC 2020-177 BDS C2I and C6I with the transplanted POTS pressure):
 //    misleading information (valid and error above a protection level) <= 0.1 % of the
 //    valid blocked epochs, and every epoch with aided PDOP > 6 flagged PDOP_HIGH.
+//  - USNO with its met file cut to one record per 30 min: every blocked epoch still fixed.
 // apvt-solve runs from APVT_BIN on ../shared/data; the tables are printed for the record.
 #include <unistd.h>
 
@@ -97,6 +98,30 @@ void test_usno_default(void **) {
   assert_integrity(r);
 }
 
+// The filter issue's sparse barometer: the met file cut to one record per 30 min (a common
+// rate at permanent stations). The age limit follows the sensor's own interval, so every
+// blocked epoch still has its aided fix, and the integrity figures hold.
+void test_usno_sparse_barometer(void **) {
+  const std::string met30 =
+      "/tmp/apvt_experiment_met30_" + std::to_string(getpid()) + ".05m";
+  const std::string cut = "zcat " + usno_file("usno0200.05m") +
+                          " | awk '/END OF HEADER/{print;h=1;next} !h{print;next} ($5%30==0)' > " +
+                          met30;
+  assert_int_equal(std::system(cut.c_str()), 0);
+  ScenarioCsv sol;
+  const bool ok = run("--obs " + usno_file("usno0200.05o") + " --nav " + usno_file("brdc0200.05n") +
+                          " --met " + met30 + " --systems G",
+                      "usno_met30", sol);
+  std::remove(met30.c_str());
+  assert_true(ok);
+  const double truth[3] = {1112189.9031, -4842955.0319, 3985352.2376};
+  const Result r = analyse(sol, truth, "USNO GPS C1, default, met file at 30 min");
+  assert_int_equal(r.windows, 12);
+  assert_int_equal(r.blocked.fixed, r.blocked.epochs);
+  assert_near(r.min_two_sat_pct, 100.0, 0.0);
+  assert_integrity(r);
+}
+
 void esbc(const char *signal, const char *tag, const char *name) {
   APVT_SHARED_FILE(obs, "esbc-2020-177/ESBC00DNK_R_20201770000_01D_30S_MO.rnx.gz");
   APVT_SHARED_FILE(nav, "esbc-2020-177/ESBC00DNK_R_20201770000_01D_MN.rnx.gz");
@@ -123,6 +148,7 @@ void test_esbc_c6i_integrity(void **) {
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_usno_default),
+      cmocka_unit_test(test_usno_sparse_barometer),
       cmocka_unit_test(test_esbc_c2i_integrity),
       cmocka_unit_test(test_esbc_c6i_integrity),
   };

@@ -110,7 +110,7 @@ typedef struct {
   char baro_calibration[16];   /* PVT.baro_calibration: follow | last | average */
   double baro_window_s;        /* PVT.baro_window_s: averaging window (average only), 120 */
   double baro_max_age_s;       /* PVT.baro_max_age_s: older calibrations are stale, 3600 */
-  double baro_max_sample_age_s; /* PVT.baro_max_sample_age_s: newest sample older: no baro */
+  double baro_max_sample_age_s; /* PVT.baro_max_sample_age_s: older: no baro; 0: 2 intervals */
   double baro_sensor_above_antenna_m; /* PVT.baro_sensor_above_antenna_m, 0 */
   int range_bias_carry;        /* PVT.range_bias_carry: carry each satellite's residual from the
                                   calibration fixes into aided fixes (default 1) */

@@ -89,7 +89,8 @@ BaroReject BaroConditioner::push(const MetSample &s) {
   BaroReject r = check(s);
   if (r == BaroReject::None) {
     // After a gap the old window says nothing about the present: start again.
-    if (!recent_.empty() && s.time - recent_.back().time > cfg_.max_sample_age_s) recent_.clear();
+    if (!recent_.empty() && s.time - recent_.back().time > max_age_before(accepted_.end()))
+      recent_.clear();
     if (static_cast<int>(recent_.size()) >= std::max(1, cfg_.spike_min_history)) {
       std::vector<double> p, t;
       for (const MetSample &m : recent_) {
@@ -165,9 +166,29 @@ BaroSample BaroConditioner::at(const GpsTime &t) const {
     out.temperature_k = a.temperature_k + f * (b.temperature_k - a.temperature_k);
     out.age_s = std::min(t - a.time, b.time - t);
   }
-  out.stale = !(out.age_s <= cfg_.max_sample_age_s);
+  // The sampling around t: the samples up to the first one after it (the first ones, near
+  // the start).
+  auto end = hi == accepted_.end() ? hi : hi + 1;
+  end = std::max(end, accepted_.begin() + std::min<long>(accepted_.size(), kIntervalSamples));
+  out.max_age_s = max_age_before(end);
+  // A sample taken at t is current whatever the sensor's rate (the first one too).
+  out.stale = !(out.age_s == 0.0 || out.age_s <= out.max_age_s);
   out.valid = !out.stale;
   return out;
+}
+
+double BaroConditioner::max_age_before(std::deque<MetSample>::const_iterator end) const {
+  if (cfg_.max_sample_age_s > 0) return cfg_.max_sample_age_s;
+  // The median interval, so that one lost sample or a late one does not set the rate.
+  const auto begin = accepted_.begin();
+  const long n = std::min<long>(end - begin, kIntervalSamples);
+  if (n < 2) return kNaN;
+  double dt[kIntervalSamples - 1];
+  for (long i = 0; i + 1 < n; ++i) dt[i] = (end - n + i + 1)->time - (end - n + i)->time;
+  std::sort(dt, dt + n - 1);
+  const long k = n - 1;
+  const double interval = k % 2 ? dt[k / 2] : 0.5 * (dt[k / 2 - 1] + dt[k / 2]);
+  return kAgeIntervals * interval;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -351,7 +372,13 @@ BaroHeight BaroAltimeter::height(const GpsTime &t) const {
   h.calibration_age_s = t - c.time;
   h.stale = std::fabs(h.calibration_age_s) > cfg_.max_calibration_age_s;
   const double sa = age_sigma_m(h.calibration_age_s);
-  h.sigma_m = std::sqrt(c.sigma_m * c.sigma_m + sa * sa);
+  double hold_m = 0.0;
+  if (std::isfinite(s.age_s) && s.age_s > 0) {
+    const BaroRate r = baro_vertical_rate(cond_.accepted(), t, kBaroRateWindow_s);
+    if (std::isfinite(r.rate_mps) && std::isfinite(r.sigma_mps))
+      hold_m = std::hypot(r.rate_mps, r.sigma_mps) * s.age_s;
+  }
+  h.sigma_m = std::sqrt(c.sigma_m * c.sigma_m + sa * sa + hold_m * hold_m);
   if (std::isfinite(s.pressure_pa))
     h.height_m =
         hypsometric_height_m(s.pressure_pa, s.temperature_k, c.p0_pa, c.t0_k, c.h0_sensor_m) -

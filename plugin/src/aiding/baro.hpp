@@ -84,10 +84,13 @@ struct BaroConditionerConfig {
   /// real sensor's time constant (tens of seconds) makes a 5 K jump in one sample a fault.
   double temperature_spike_floor_k = 5.0;
   double max_temperature_rate_kps = 0.1;
-  /// A query farther than this from the nearest accepted sample is stale (no value). 600 s
-  /// suits 5-min met files (one missing record still bridged); a live sensor at 1-10 Hz
-  /// would use a few seconds.
-  double max_sample_age_s = 600.0;
+  /// A query farther than this from the nearest accepted sample is stale (no value). 0 (the
+  /// default): from the sensor's own sampling, kAgeIntervals times its interval (the median
+  /// interval of the last kIntervalSamples accepted samples up to the query), so one lost
+  /// sample is bridged whatever the rate: 10 min for a 5-min met file, 60 min for a 30-min
+  /// one, 2 s for a 1 Hz sensor. Before a second sample the interval is unknown: only a
+  /// query at a sample's own time is valid then.
+  double max_sample_age_s = 0.0;
   /// Accepted samples older than this before the newest are dropped (0 = keep all). Bounds
   /// memory for a live stream; replaying a whole file into it at once needs 0.
   double history_s = 3600.0;
@@ -111,7 +114,8 @@ struct BaroSample {
   double pressure_pa = kNaN;
   double temperature_k = kNaN;
   double age_s = kNaN;  ///< distance to the nearest accepted sample (either side)
-  bool stale = true;    ///< age_s > max_sample_age_s, or no sample at all
+  double max_age_s = kNaN;  ///< the staleness limit that applied (see max_sample_age_s)
+  bool stale = true;    ///< age_s > max_age_s, or no sample at all
   bool valid = false;   ///< a value within max_sample_age_s: use it
 };
 
@@ -124,8 +128,11 @@ class BaroConditioner {
   BaroReject push(const MetSample &s);
   /// Linear interpolation between the accepted samples bracketing t; before the first or
   /// after the last one, the nearest. Not valid (stale) if the nearest accepted sample is
-  /// more than max_sample_age_s away; the value is still filled in if any sample exists.
+  /// more than the age limit away; the value is still filled in if any sample exists.
   BaroSample at(const GpsTime &t) const;
+  /// The age limit (max_sample_age_s): kAgeIntervals sampling intervals by default.
+  static constexpr double kAgeIntervals = 2.0;
+  static constexpr int kIntervalSamples = 9;
   const BaroCounters &counters() const { return counters_; }
   const std::deque<MetSample> &accepted() const { return accepted_; }
   const BaroConditionerConfig &config() const { return cfg_; }
@@ -133,6 +140,8 @@ class BaroConditioner {
 
  private:
   BaroReject check(const MetSample &s) const;
+  /// The age limit for the accepted samples before end (kNaN while it cannot be known).
+  double max_age_before(std::deque<MetSample>::const_iterator end) const;
   BaroConditionerConfig cfg_;
   BaroCounters counters_;
   std::deque<MetSample> accepted_;
@@ -224,7 +233,12 @@ struct BaroCalibrationEpoch {
 
 struct BaroHeight {
   double height_m = kNaN;  ///< antenna reference point, ellipsoidal
-  double sigma_m = kNaN;   ///< rss(GNSS sigma at calibration, age curve)
+  /// rss(GNSS sigma at calibration, calibration age curve, hold): the hold term is the
+  /// vertical motion the sample cannot have seen since it was taken, at the rate the
+  /// barometer itself measures (|rate| and its sigma, baro_vertical_rate) times sample_age_s;
+  /// 0 before three samples give a rate (the snapshot then assumes the height stays between
+  /// samples, as it does for a static receiver).
+  double sigma_m = kNaN;
   double calibration_age_s = kNaN;
   double sample_age_s = kNaN;  ///< distance to the nearest accepted met sample
   bool calibrated = false;     ///< a calibration exists
@@ -244,6 +258,9 @@ struct BaroRate {
 };
 BaroRate baro_vertical_rate(const std::deque<MetSample> &samples, const GpsTime &t,
                             double window_s);
+/// The window for it: 5 s of samples (a 1 Hz sensor's 2 Pa noise gives ~0.05 m/s there,
+/// while a car's climb changes over tens of s).
+constexpr double kBaroRateWindow_s = 5.0;
 
 class BaroAltimeter {
  public:

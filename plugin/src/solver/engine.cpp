@@ -17,9 +17,6 @@ const char *const kKindNames[] = {"endpoint", "mean", "linear"};
 // meaningful (tens of samples), short enough to follow a clock whose behaviour changes.
 constexpr double kNoiseLogSpan_s = 4 * 3600.0;
 constexpr double kReidentify_s = 600.0;
-// The barometer's vertical rate, for velocity fixes short of Dopplers: 5 s of samples (a 1 Hz
-// sensor's 2 Pa noise gives ~0.05 m/s there, while a car's climb changes over tens of s).
-constexpr double kBaroRateWindow_s = 5.0;
 // Standing still, for the barometer's drift: carrier displacement between trusted epochs within
 // its noise (satellite clocks: ~3 cm in 30 s) plus a creep far below any walking speed.
 constexpr double kStillStep_m = 0.15;
@@ -175,8 +172,7 @@ AidingInput Engine::aiding_at(const GpsTime &t) {
   a.clock_stale = a.clock_available && (a.clock_age_s > cfg_.clock_max_age_s ||
                                         !(a.clock_sigma_m <= cfg_.clock_max_sigma_m));
   const BaroHeight h = altimeter().height(t);
-  if (cfg_.baro_aiding && h.calibrated && std::isfinite(h.height_m) && std::isfinite(h.sample_age_s) &&
-      h.sample_age_s <= cfg_.baro_max_sample_age_s) {
+  if (cfg_.baro_aiding && h.valid) {  // calibrated, a finite height, a sample not stale
     a.height_available = true;
     a.height_m = h.height_m;
     a.height_sigma_m = h.sigma_m;

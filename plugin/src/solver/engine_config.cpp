@@ -70,7 +70,7 @@ std::string EngineConfig::validate() const {
   in("PVT.baro_drift_window_s", baro_drift_window_s, 0.0, 86400.0);
   in("PVT.baro_window_s", baro_window_s, 1.0, 86400.0);
   in("PVT.baro_max_age_s", baro_max_age_s, 1.0, 1e7);
-  in("PVT.baro_max_sample_age_s", baro_max_sample_age_s, 0.01, 1e6);
+  in("PVT.baro_max_sample_age_s", baro_max_sample_age_s, 0.0, 1e6);  // 0: from the sampling
   in("PVT.baro_sensor_above_antenna_m", baro_sensor_above_antenna_m, -1e3, 1e3);
   if (std::isfinite(filter.clock_h0) != std::isfinite(filter.clock_h_2))
     return "PVT.clock_h0, PVT.clock_h_2: give both (a measured clock model) or neither";

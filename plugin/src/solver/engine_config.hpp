@@ -41,7 +41,7 @@ struct EngineConfig {
   BaroCalibrationChoice baro_calibration = BaroCalibrationChoice::Follow;
   double baro_window_s = 120.0;  ///< averaging window (average only)
   double baro_max_age_s = 3600.0;  ///< older calibrations are stale
-  double baro_max_sample_age_s = 600.0;  ///< newest sample older: no barometer
+  double baro_max_sample_age_s = 0.0;  ///< staler: no barometer; 0 = 2 sensor intervals
   double baro_sensor_above_antenna_m = 0.0;
   /// Carry each satellite's residual from the calibration fixes into aided fixes.
   bool range_bias_carry = true;
