@@ -51,6 +51,7 @@ void BaroConditioner::reset() {
   counters_ = BaroCounters();
   accepted_.clear();
   recent_.clear();
+  tail_max_age_s_ = kNaN;
 }
 
 namespace {
@@ -89,8 +90,7 @@ BaroReject BaroConditioner::push(const MetSample &s) {
   BaroReject r = check(s);
   if (r == BaroReject::None) {
     // After a gap the old window says nothing about the present: start again.
-    if (!recent_.empty() && s.time - recent_.back().time > max_age_before(accepted_.end()))
-      recent_.clear();
+    if (!recent_.empty() && s.time - recent_.back().time > tail_max_age_s_) recent_.clear();
     if (static_cast<int>(recent_.size()) >= std::max(1, cfg_.spike_min_history)) {
       std::vector<double> p, t;
       for (const MetSample &m : recent_) {
@@ -117,6 +117,7 @@ BaroReject BaroConditioner::push(const MetSample &s) {
       if (cfg_.history_s > 0)
         while (accepted_.size() > 1 && s.time - accepted_.front().time > cfg_.history_s)
           accepted_.pop_front();
+      tail_max_age_s_ = max_age_before(accepted_.end());  // what a live query asks for
       break;
     case BaroReject::NonFinite:
       ++counters_.nonfinite;
@@ -170,7 +171,7 @@ BaroSample BaroConditioner::at(const GpsTime &t) const {
   // the start).
   auto end = hi == accepted_.end() ? hi : hi + 1;
   end = std::max(end, accepted_.begin() + std::min<long>(accepted_.size(), kIntervalSamples));
-  out.max_age_s = max_age_before(end);
+  out.max_age_s = end == accepted_.end() ? tail_max_age_s_ : max_age_before(end);
   // A sample taken at t is current whatever the sensor's rate (the first one too).
   out.stale = !(out.age_s == 0.0 || out.age_s <= out.max_age_s);
   out.valid = !out.stale;
@@ -372,12 +373,12 @@ BaroHeight BaroAltimeter::height(const GpsTime &t) const {
   h.calibration_age_s = t - c.time;
   h.stale = std::fabs(h.calibration_age_s) > cfg_.max_calibration_age_s;
   const double sa = age_sigma_m(h.calibration_age_s);
+  h.vertical_rate = baro_vertical_rate(cond_.accepted(), t, kBaroRateWindow_s);
+  const BaroRate &r = h.vertical_rate;
   double hold_m = 0.0;
-  if (std::isfinite(s.age_s) && s.age_s > 0) {
-    const BaroRate r = baro_vertical_rate(cond_.accepted(), t, kBaroRateWindow_s);
-    if (std::isfinite(r.rate_mps) && std::isfinite(r.sigma_mps))
-      hold_m = std::hypot(r.rate_mps, r.sigma_mps) * s.age_s;
-  }
+  if (std::isfinite(s.age_s) && s.age_s > 0 && std::isfinite(r.rate_mps) &&
+      std::isfinite(r.sigma_mps))
+    hold_m = std::hypot(r.rate_mps, r.sigma_mps) * s.age_s;
   h.sigma_m = std::sqrt(c.sigma_m * c.sigma_m + sa * sa + hold_m * hold_m);
   if (std::isfinite(s.pressure_pa))
     h.height_m =

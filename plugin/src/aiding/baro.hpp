@@ -142,6 +142,7 @@ class BaroConditioner {
   BaroReject check(const MetSample &s) const;
   /// The age limit for the accepted samples before end (kNaN while it cannot be known).
   double max_age_before(std::deque<MetSample>::const_iterator end) const;
+  double tail_max_age_s_ = kNaN;  ///< max_age_before(accepted_.end()), kept by push()
   BaroConditionerConfig cfg_;
   BaroCounters counters_;
   std::deque<MetSample> accepted_;
@@ -231,21 +232,6 @@ struct BaroCalibrationEpoch {
   double drift_mps = 0.0;     ///< weather drift of the barometric height (0: none/unknown)
 };
 
-struct BaroHeight {
-  double height_m = kNaN;  ///< antenna reference point, ellipsoidal
-  /// rss(GNSS sigma at calibration, calibration age curve, hold): the hold term is the
-  /// vertical motion the sample cannot have seen since it was taken, at the rate the
-  /// barometer itself measures (|rate| and its sigma, baro_vertical_rate) times sample_age_s;
-  /// 0 before three samples give a rate (the snapshot then assumes the height stays between
-  /// samples, as it does for a static receiver).
-  double sigma_m = kNaN;
-  double calibration_age_s = kNaN;
-  double sample_age_s = kNaN;  ///< distance to the nearest accepted met sample
-  bool calibrated = false;     ///< a calibration exists
-  bool stale = false;          ///< calibration_age_s > max_calibration_age_s (value given)
-  bool valid = false;          ///< calibrated and a fresh (non-stale) sample: usable
-};
-
 /// The vertical rate the pressure shows: d h / d t = -(Rd T / g P) d P / d t, the hypsometric
 /// equation differentiated, with the pressure slope fitted by least squares over the accepted
 /// samples of (t - window, t], the window at least window_s and long enough for the last three
@@ -261,6 +247,22 @@ BaroRate baro_vertical_rate(const std::deque<MetSample> &samples, const GpsTime 
 /// The window for it: 5 s of samples (a 1 Hz sensor's 2 Pa noise gives ~0.05 m/s there,
 /// while a car's climb changes over tens of s).
 constexpr double kBaroRateWindow_s = 5.0;
+
+struct BaroHeight {
+  double height_m = kNaN;  ///< antenna reference point, ellipsoidal
+  /// rss(GNSS sigma at calibration, calibration age curve, hold): the hold term is the
+  /// vertical motion the sample cannot have seen since it was taken, at the rate the
+  /// barometer itself measures (|rate| and its sigma, baro_vertical_rate) times sample_age_s;
+  /// 0 before three samples give a rate (the snapshot then assumes the height stays between
+  /// samples, as it does for a static receiver).
+  double sigma_m = kNaN;
+  double calibration_age_s = kNaN;
+  double sample_age_s = kNaN;  ///< distance to the nearest accepted met sample
+  BaroRate vertical_rate;      ///< baro_vertical_rate at t (kBaroRateWindow_s), when calibrated
+  bool calibrated = false;     ///< a calibration exists
+  bool stale = false;          ///< calibration_age_s > max_calibration_age_s (value given)
+  bool valid = false;          ///< calibrated and a fresh (non-stale) sample: usable
+};
 
 class BaroAltimeter {
  public:

@@ -172,6 +172,7 @@ AidingInput Engine::aiding_at(const GpsTime &t) {
   a.clock_stale = a.clock_available && (a.clock_age_s > cfg_.clock_max_age_s ||
                                         !(a.clock_sigma_m <= cfg_.clock_max_sigma_m));
   const BaroHeight h = altimeter().height(t);
+  baro_rate_ = h.vertical_rate;
   if (cfg_.baro_aiding && h.valid) {  // calibrated, a finite height, a sample not stale
     a.height_available = true;
     a.height_m = h.height_m;
@@ -284,10 +285,8 @@ SolveStatus Engine::solve(const ObsEpoch &epoch, Solution &sol) {
     vaid.drift_sigma_mps = drift_prior_sigma_mps_;
   }
   if (cfg_.aiding && cfg_.baro_aiding && aid.height_available) {
-    const BaroRate br = baro_vertical_rate(altimeter().conditioner().accepted(), epoch.time,
-                                           kBaroRateWindow_s);
-    vaid.up_rate_mps = br.rate_mps;
-    vaid.up_rate_sigma_mps = br.sigma_mps;
+    vaid.up_rate_mps = baro_rate_.rate_mps;  // the altimeter's, measured for this epoch
+    vaid.up_rate_sigma_mps = baro_rate_.sigma_mps;
   }
   const VelocityFix vf = solve_velocity(epoch, sol, cfg_.spp, &vaid);
   if (vf.ok) {

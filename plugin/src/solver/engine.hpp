@@ -109,6 +109,7 @@ class Engine {
   double prior_sigma_m_ = 0;
   // The clock drift a velocity fix short of Dopplers leans on (NaN until identified).
   double drift_prior_mps_ = kNaN, drift_prior_sigma_mps_ = kNaN;
+  BaroRate baro_rate_;  ///< the altimeter's vertical rate at the epoch (for the velocity fix)
   AidingStatus status_;
 };
 
