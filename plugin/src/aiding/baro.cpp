@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace apvt {
 
@@ -184,12 +186,9 @@ double BaroConditioner::max_age_before(std::deque<MetSample>::const_iterator end
   const auto begin = accepted_.begin();
   const long n = std::min<long>(end - begin, kIntervalSamples);
   if (n < 2) return kNaN;
-  double dt[kIntervalSamples - 1];
-  for (long i = 0; i + 1 < n; ++i) dt[i] = (end - n + i + 1)->time - (end - n + i)->time;
-  std::sort(dt, dt + n - 1);
-  const long k = n - 1;
-  const double interval = k % 2 ? dt[k / 2] : 0.5 * (dt[k / 2 - 1] + dt[k / 2]);
-  return kAgeIntervals * interval;
+  std::vector<double> dt;
+  for (auto it = end - n + 1; it != end; ++it) dt.push_back(it->time - (it - 1)->time);
+  return kAgeIntervals * median_of(std::move(dt));
 }
 
 // ---------------------------------------------------------------------------------------------
