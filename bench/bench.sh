@@ -8,8 +8,8 @@
 # The two engines run in turn (bench/pairs.py: interleaved rounds, the order reversed every other
 # round, so the machine's drift slows both alike); per run the wall time from spawn to exit and
 # the process's own CPU time (wait4's rusage, microseconds, no wrapper inside the measurement);
-# peak RSS from the warm-up run under GNU time. Medians decide the ratios. With hyperfine installed its mean +- sigma is
-# reported as well.
+# peak RSS from the warm-up run under GNU time. Medians decide the ratios. With hyperfine
+# installed its mean +- sigma is reported as well.
 #
 # usage: bench/bench.sh [--bin DIR] [--data DIR] [--out DIR] [--runs N] [--only NAME[,NAME]]
 #                       [--rnx2rtkp PATH] [--apvt-config FILE.ini] [--pin CPU]
@@ -65,7 +65,7 @@ else
 fi
 
 echo "host: $(uname -srm), $(nproc) CPU(s); runs per engine: $RUNS (+1 warm-up), interleaved${PIN:+; pinned to CPU $PIN}"
-echo "timer: bench/pairs.py (wall spawn to exit, CPU and peak RSS from wait4)${HYPERFINE:+, plus $HYPERFINE}"
+echo "timer: bench/pairs.py (wall spawn to exit, CPU from wait4, peak RSS from GNU time on the warm-up)${HYPERFINE:+, plus $HYPERFINE}"
 echo
 
 ROWS=()

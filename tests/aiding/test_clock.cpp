@@ -272,7 +272,8 @@ static void test_identify(void **) {
     assert_int_equal(static_cast<int>(k.type), static_cast<int>(id.type));
     assert_true(k.b1_measured == id.b1_measured);
     assert_int_equal(k.rn_n, id.rn_n);
-    assert_true(k.rn_measured == id.rn_measured || (std::isnan(k.rn_measured) && std::isnan(id.rn_measured)));
+    assert_true(k.rn_measured == id.rn_measured ||
+                (std::isnan(k.rn_measured) && std::isnan(id.rn_measured)));
   }
   // White PM: for discrete white PM 2(N+1)/(3N) is the exact expectation of the ratio's parts
   // (E[s_N^2] = 2 sigma^2 (N+1)/N, AVAR = 3 sigma^2). Tolerance: each variance comes from ~N
