@@ -80,6 +80,7 @@ const char *apvt_mode_str(apvt_mode mode);
 #define APVT_FLAG_TOO_FEW_SATS (1u << 10)   /* fewer satellites than the mode needs */
 #define APVT_FLAG_NOT_CONVERGED (1u << 11)  /* iteration limit reached */
 #define APVT_FLAG_PL_ABOVE_ALERT (1u << 12) /* HPL above PVT.hal_m or VPL above PVT.val_m */
+#define APVT_FLAG_STANDSTILL (1u << 13)     /* filter: receiver found not to have moved */
 
 /* Engine configuration. Fill with apvt_config_default(), then change fields directly or by
  * INI key with apvt_config_set() / apvt_config_load() (keys documented in README.md). */

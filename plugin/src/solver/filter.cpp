@@ -242,6 +242,8 @@ void NavFilter::start(const Solution &s) {
   }
   x_(kHb) = 0;
   P_(kHb, kHb) = kUnknownVar;
+  // The broadcast model's stated accuracy (SppConfig::iono_error_ratio, RTKLIB's 0.5).
+  P_(kIono, kIono) = cfg_.iono_error_ratio * cfg_.iono_error_ratio;
   // The tendency starts at none, with its typical size (1 hPa in 3 h) as the sigma.
   P_(kHbRate, kHbRate) = std::pow(8.3 / 10800.0, 2);
   hb_init_ = false;
@@ -254,16 +256,20 @@ void NavFilter::propagate(double dt) {
   if (!(dt > 0)) return;
   const int n = static_cast<int>(x_.size());
   Eigen::MatrixXd F = Eigen::MatrixXd::Identity(n, n);
-  F.block<3, 3>(kR, kV) = Eigen::Matrix3d::Identity() * dt;
+  // Standing still: the position is carried over, not moved by a velocity estimate (whose
+  // uncertainty across two lines of sight can be tens of m/s).
+  if (!still_) F.block<3, 3>(kR, kV) = Eigen::Matrix3d::Identity() * dt;
   F(kB, kD) = dt;
   F(kHb, kHbRate) = dt;
   const double phi = std::exp(-dt / fc_.range_bias_tau_s);
+  const double phi_iono = std::exp(-dt / fc_.iono_error_tau_s);
+  F(kIono, kIono) = phi_iono;
   for (const auto &kv : sats_)
     if (kv.second.beta >= 0) F(kv.second.beta, kv.second.beta) = phi;
   x_ = F * x_;
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n, n);
   double ah, av;
-  acceleration_psd(fc_.dynamics, ah, av);
+  acceleration_psd(still_ ? Dynamics::Static : fc_.dynamics, ah, av);
   const Eigen::Matrix3d R = enu_rotation(geodetic_from_ecef(position()));
   const Eigen::Matrix3d qa = R.transpose() * Eigen::Vector3d(ah, ah, av).asDiagonal() * R;
   Q.block<3, 3>(kR, kR) = qa * dt * dt * dt / 3.0;
@@ -278,12 +284,20 @@ void NavFilter::propagate(double dt) {
   Q(kHb, kHb) = fc_.baro_bias_psd_m2ps * dt + qr * dt * dt * dt / 3.0;
   Q(kHb, kHbRate) = Q(kHbRate, kHb) = qr * dt * dt / 2.0;
   Q(kHbRate, kHbRate) = qr * dt;
+  Q(kIono, kIono) = cfg_.iono_error_ratio * cfg_.iono_error_ratio * (1.0 - phi_iono * phi_iono);
   for (const auto &kv : sats_) {
     // The bias keeps its steady-state variance, the one P started it with.
     if (kv.second.beta >= 0) Q(kv.second.beta, kv.second.beta) = 0;
     if (kv.second.amb >= 0) Q(kv.second.amb, kv.second.amb) = fc_.ambiguity_psd_m2ps * dt;
   }
   P_ = F * P_ * F.transpose() + Q;
+  if (still_) {
+    // Not moving: the velocity is zero, known to the static model's spread.
+    x_.segment<3>(kV).setZero();
+    P_.middleRows<3>(kV).setZero();
+    P_.middleCols<3>(kV).setZero();
+    P_.block<3, 3>(kV, kV) = Q.block<3, 3>(kV, kV);
+  }
   // The jitter of the new epoch is independent of everything before it.
   x_(kJ) = 0;
   P_.row(kJ).setZero();
@@ -308,8 +322,40 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
                         baro_pending_.end());
     if (!snapshot_good) return false;
     start(snapshot);
+  } else if (fc_.standstill && fc_.dynamics != Dynamics::Static) {
+    // The trial runs on the live state; a rejected one is undone from these copies.
+    const Eigen::VectorXd x = x_;
+    const Eigen::MatrixXd P = P_;
+    const GpsTime t = t_, last_update = last_update_, last_clock_fix = last_clock_fix_;
+    const std::map<SatId, SatStates> sats = sats_;
+    const std::vector<MetSample> baro_pending = baro_pending_;
+    const bool have_baro_ref = have_baro_ref_, hb_init = hb_init_;
+    const MetSample baro_ref = baro_ref_;
+    still_ = true;
+    const bool still = update(epoch, nav, met, snapshot, out, true);
+    still_ = false;
+    if (still) {
+      out.flags |= kFlagStandstill;
+      return true;
+    }
+    init_ = true;
+    x_ = x;
+    P_ = P;
+    t_ = t;
+    last_update_ = last_update;
+    last_clock_fix_ = last_clock_fix;
+    sats_ = sats;
+    baro_pending_ = baro_pending;
+    have_baro_ref_ = have_baro_ref;
+    hb_init_ = hb_init;
+    baro_ref_ = baro_ref;
   }
+  return update(epoch, nav, met, snapshot, out, false);
+}
 
+bool NavFilter::update(const ObsEpoch &epoch, const NavContext &nav, const MetSample *met,
+                       const Solution &snapshot, Solution &out, bool strict) {
+  const bool snapshot_good = snapshot.mode == SolutionMode::Full && snapshot.trusted;
   // Barometer samples up to this epoch, each at its own time.
   std::sort(baro_pending_.begin(), baro_pending_.end(),
             [](const MetSample &a, const MetSample &b) { return a.time < b.time; });
@@ -384,7 +430,8 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
   std::vector<double> code_nu;
   for (const RangeRow &r : rows) {
     const SatStates &st = sats_[out.sats[r.use_index].sat];
-    code_nu.push_back(r.pseudorange_m - (r.model_m + clock_of(r.slot) + x_(st.beta)));
+    code_nu.push_back(r.pseudorange_m - (r.model_m + clock_of(r.slot) + x_(st.beta) +
+                                         out.sats[r.use_index].iono_m * x_(kIono)));
   }
   if (!code_nu.empty()) {
     std::vector<double> sorted = code_nu;
@@ -404,28 +451,32 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
     const SatUse &u = out.sats[r.use_index];
     SatStates &st = sats_[u.sat];
     // Code and carrier share the geometry and the clock; each has its own offset state.
-    const auto range_h = [&](int offset_state) {
+    // The ionosphere delays the code and advances the carrier.
+    const auto range_h = [&](int offset_state, double iono_sign) {
       Eigen::VectorXd h = Eigen::VectorXd::Zero(x_.size());
       h.segment<3>(kR) = -r.los;
       h(kB) = h(kJ) = 1.0;
       if (r.slot == 1) h(kIsb) = 1.0;
       h(offset_state) = 1.0;
+      h(kIono) = iono_sign * u.iono_m;
       return h;
     };
-    meas.push_back({Kind::Code, r.use_index, u.sat, range_h(st.beta), code_nu[i], r.noise_var_m2});
+    meas.push_back(
+        {Kind::Code, r.use_index, u.sat, range_h(st.beta, 1.0), code_nu[i], r.noise_var_m2});
     const SatObs *so = nullptr;
     for (const SatObs &o : epoch.sats)
       if (o.sat == u.sat) so = &o;
     double phase_m;
     bool slip = false;
     if (so && carrier_of(*so, u.code, r.freq_hz, phase_m, slip)) {
-      const double model = r.model_m - 2.0 * u.iono_m + clock_of(r.slot);
+      const double model = r.model_m - 2.0 * u.iono_m + clock_of(r.slot) - u.iono_m * x_(kIono);
       if (st.amb < 0) {
         st.amb = add_state(phase_m - model, kAmbiguityVar);
       } else if (slip) {
         restart_ambiguity(st.amb, phase_m - model);
       }
-      meas.push_back({Kind::Phase, r.use_index, u.sat, range_h(st.amb), phase_m - model - x_(st.amb),
+      meas.push_back({Kind::Phase, r.use_index, u.sat, range_h(st.amb, -1.0),
+                      phase_m - model - x_(st.amb),
                       std::pow(fc_.phase_sigma_m / std::max(0.1, std::sin(u.elevation_rad)), 2)});
     }
     RangeRate rr;
@@ -476,6 +527,7 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
       passed = true;
       break;
     }
+    if (strict) return false;
     if (round == 3 || !cfg_.raim_fde) break;
     // The row to blame is the one with the largest w-test statistic (Baarda): the innovation
     // vector's projection on that row's fault direction, which accounts for the correlation
@@ -505,6 +557,7 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
       out.sats[bad.use_index].reject = "excluded by the innovation test";
     }
   }
+  if (strict && !passed) return false;
   last_nis_ = nis;
   last_dof_ = static_cast<int>(idx.size());
   if (!passed) out.flags |= kFlagResidualFailed;
@@ -561,7 +614,7 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
     u.used = true;
     // Post-fit: the model linearised at the prediction, moved to the updated state.
     u.residual_m = r.pseudorange_m - (r.model_m - r.los.dot(position() - r_pred) +
-                                      clock_of(r.slot) + x_(st.beta));
+                                      clock_of(r.slot) + x_(st.beta) + u.iono_m * x_(kIono));
     u.sigma_m = std::sqrt(r.noise_var_m2);
     (r.slot == 1 ? bds : gps) = true;
     los_enu.push_back(R * r.los);

@@ -5,7 +5,10 @@
 // States (ECEF, SI): position r, velocity v; receiver clock b (GPS time scale) and the BDS
 // offset isb; clock drift d (c x frequency offset); the clock's white phase jitter j of the
 // epoch (no memory); barometric height bias hb and its rate
-// (the weather's pressure tendency); per satellite
+// (the weather's pressure tendency); the ionosphere model's relative error e (every row's
+// model delay I is I (1 + e): Klobuchar errs by tens of percent over the whole sky at once, an
+// error shared by the satellites that moves the height and clock together, which independent
+// per-satellite biases would average away); per satellite
 // a code range bias beta (first-order Gauss-Markov: broadcast orbit and clock, ionosphere and
 // troposphere model errors, correlated over tens of minutes) and a carrier ambiguity A (the
 // carrier's unknown offset, with a slow random walk for the ionosphere's code-carrier
@@ -54,6 +57,9 @@ struct FilterConfig {
   /// of the sky; half an hour is the shorter, safer end (a bias forgotten too soon costs
   /// accuracy, one kept too long costs integrity).
   double range_bias_tau_s = 1800.0;
+  /// Correlation time of the ionosphere model's common error: the model is a cosine of local
+  /// time hours wide, so its error changes over hours; one hour is the shorter end.
+  double iono_error_tau_s = 3600.0;
   /// Carrier ambiguity random walk [m^2/s]: the ionosphere moves code and carrier apart by
   /// twice its change, which the broadcast model follows only partly; 1e-4 is 0.6 m in an hour.
   double ambiguity_psd_m2ps = 1e-4;
@@ -72,6 +78,10 @@ struct FilterConfig {
   double clock_h0 = kNaN, clock_h_2 = kNaN;
   /// Without a measurement for this long the filter starts again from the next snapshot fix.
   double max_coast_s = 600.0;
+  /// Standstill detection (pedestrian and vehicle dynamics): each epoch first tries the
+  /// hypothesis that the receiver did not move since the last one, and keeps it only when every
+  /// innovation passes the test with nothing excluded (see NavFilter::step).
+  bool standstill = true;
 };
 
 /// The oscillator's h-coefficients from its Allan deviations: a non-negative least-squares fit
@@ -110,6 +120,17 @@ class NavFilter {
   /// One epoch. `snapshot` is the snapshot solver's fix of the same epoch: the filter starts
   /// (and restarts) from a trusted FULL one. Returns false while not initialised (out keeps
   /// the snapshot then).
+  ///
+  /// Standstill: a vehicle's position across the lines of sight of two satellites is held by
+  /// nothing between epochs (a 10 m^2/s^3 model lets it be ~300 m away after 30 s), so a
+  /// parked or queued receiver would get the snapshot's geometry-bound fix. With
+  /// FilterConfig::standstill, the epoch is first solved under the hypothesis "the receiver
+  /// has not moved since the last epoch" (position carried over, velocity zero); the hypothesis
+  /// stands only if the whole innovation vector (code, carrier, Doppler) passes the chi-square
+  /// test without any exclusion, otherwise the epoch is solved again from the saved state
+  /// with the configured dynamics. Motion shows in the Doppler and carrier rows unless it is
+  /// exactly across every line of sight and level (with two satellites: along their cross
+  /// product, if that is horizontal); such motion is what no GNSS measurement can see.
   bool step(const ObsEpoch &epoch, const NavContext &nav, const MetSample *met,
             const Solution &snapshot, Solution &out);
 
@@ -129,7 +150,8 @@ class NavFilter {
     kHb = 9,
     kHbRate = 10,
     kJ = 11,
-    kFixed = 12
+    kIono = 12,
+    kFixed = 13
   };
   struct SatStates {
     int beta = -1, amb = -1;  // state indices (-1: none)
@@ -137,6 +159,10 @@ class NavFilter {
     GpsTime last_seen;
   };
   void start(const Solution &s);
+  /// The epoch after the (re)start check, under dynamics_. strict: return false at once when
+  /// the first innovation test fails (the standstill trial), leaving the state to be restored.
+  bool update(const ObsEpoch &epoch, const NavContext &nav, const MetSample *met,
+              const Solution &snapshot, Solution &out, bool strict);
   void propagate(double dt);
   int add_state(double value, double var);
   void drop_state(int index);
@@ -146,6 +172,8 @@ class NavFilter {
 
   FilterConfig fc_;
   SppConfig cfg_;
+  /// The model of the current propagation: the configured one, or standstill for the trial.
+  bool still_ = false;
   ClockH clock_h_;
   bool init_ = false;
   GpsTime t_;

@@ -36,6 +36,7 @@ enum Flag : uint32_t {
   kFlagTooFewSats = 1u << 10,
   kFlagNotConverged = 1u << 11,
   kFlagPlAboveAlert = 1u << 12,  ///< HPL above SppConfig::hal_m or VPL above val_m
+  kFlagStandstill = 1u << 13,    ///< filter: solved as not having moved since the last epoch
 };
 
 enum class IonoModel : uint8_t { None, Klobuchar };
