@@ -1,12 +1,14 @@
 // The filter estimator (solver/filter.hpp): its Kalman update against a 1-D case worked by
 // hand, the clock process noise against the h-coefficients it comes from (and the fit of
 // those to Allan deviations), and the covariance's consistency (NEES) over simulated runs.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
 
 #include "normal.hpp"
 #include "synthetic.hpp"
+#include "gnss/geodesy.hpp"
 #include "solver/filter.hpp"
 
 using namespace apvt;
@@ -274,6 +276,184 @@ void consistent_filter_keeps_its_state(void **) {
   }
 }
 
+// Moves a receiver at kTruth by d [m, ECEF] in an epoch's code and carrier: each range changes
+// by -los.d (exact to |d|^2 / range, a micrometre here).
+void displace(ObsEpoch &ep, const NavContext &nav, const SppConfig &cfg, const Eigen::Vector3d &d) {
+  Solution probe;
+  const std::vector<RangeRow> rows = range_rows(ep, nav, cfg, kTruth, nullptr, probe);
+  const double lambda_m = kSpeedOfLight_mps / 1575.42e6;
+  for (const RangeRow &r : rows)
+    for (SatObs &so : ep.sats)
+      if (so.sat == probe.sats[r.use_index].sat)
+        for (ObsValue &v : so.values)
+          v.value -= r.los.dot(d) / (v.code[0] == 'L' ? lambda_m : 1.0);
+}
+
+// A barometer sample at the receiver's height: 1013.25 hPa at the USNO marker's level, 5 C.
+MetSample baro_at(const GpsTime &t) {
+  MetSample m;
+  m.time = t;
+  m.pressure_pa = 101325.0;
+  m.temperature_k = 278.15;
+  return m;
+}
+
+// Vehicle dynamics on a parked receiver: two satellites after 20 epochs, a barometer every
+// epoch. Between 30-s epochs a 10 m^2/s^3 vehicle can be ~300 m away across the two lines of
+// sight; standing still, it is not. With the standstill hypothesis the filter must find that
+// (flag), hold the fix to the metre and stay consistent (NEES); without it the same run's
+// 2-satellite fixes are loose by tens of metres.
+void standstill_holds_a_parked_receiver(void **) {
+  for (const bool standstill : {true, false}) {
+    std::mt19937_64 rng(17);
+    std::normal_distribution<double> n01;
+    FilterConfig fc;
+    fc.dynamics = Dynamics::Vehicle;
+    fc.standstill = standstill;
+    fc.clock_h0 = 2e-20;
+    fc.clock_h_2 = 1e-30;
+    Scenario base = make(false);
+    NavFilter f(fc, base.cfg);
+    double sum = 0, worst_m = 0, hpl_m = 0;
+    int count = 0, flagged = 0;
+    for (int k = 0; k < 60; ++k) {
+      Scenario sc = make(false, 0.0, kT + 30.0 * k);
+      add_carrier(sc.epoch);
+      for (SatObs &so : sc.epoch.sats) {
+        so.values[0].value += 0.5 * n01(rng);
+        so.values[1].value += 0.01 * n01(rng) / 0.19;
+      }
+      const Solution snap = solve_spp(sc.epoch, sc.nav, sc.cfg, kTruth);
+      if (k >= 20) keep_two_highest(sc.epoch, sc.nav);
+      f.add_baro(baro_at(sc.epoch.time));
+      Solution out;
+      assert_true(f.step(sc.epoch, sc.nav, nullptr, snap, out));
+      if (k > 0 && (out.flags & kFlagStandstill)) ++flagged;
+      if (k < 25) continue;
+      assert_int_equal(out.n_sats, 2);
+      const Eigen::Vector3d e = out.position_m - kTruth;
+      worst_m = std::max(worst_m, e.norm());
+      hpl_m = std::max(hpl_m, out.hpl_m);
+      sum += e.dot(out.covariance_m2.ldlt().solve(e));
+      ++count;
+    }
+    print_message("standstill %d: flagged %d of 59, worst 2-satellite error %.2f m, largest HPL "
+                  "%.1f m, NEES %.2f\n",
+                  standstill, flagged, worst_m, hpl_m, sum / count);
+    if (standstill) {
+      assert_int_equal(flagged, 59);
+      assert_true(worst_m < 1.5);
+      assert_true(sum / count < 6.0);
+    } else {
+      assert_int_equal(flagged, 0);
+      assert_true(hpl_m > 40.0);  // the alert limit: the fixes are not valid, and say so
+    }
+  }
+}
+
+// The hypothesis must not hold a receiver that moves: from epoch 20 on it drives east at
+// 10 m/s (vehicle dynamics, eight and more satellites, carrier). No epoch of the drive may be
+// flagged standing still, and its fixes follow it; when it stops again, the flag comes back.
+void standstill_rejected_when_moving(void **) {
+  std::mt19937_64 rng(19);
+  std::normal_distribution<double> n01;
+  FilterConfig fc;
+  fc.dynamics = Dynamics::Vehicle;
+  fc.clock_h0 = 2e-20;
+  fc.clock_h_2 = 1e-30;
+  Scenario base = make(false);
+  NavFilter f(fc, base.cfg);
+  const Eigen::Matrix3d R = enu_rotation(geodetic_from_ecef(kTruth));
+  const Eigen::Vector3d east = R.row(0).transpose();
+  for (int k = 0; k < 60; ++k) {
+    Scenario sc = make(false, 0.0, kT + 30.0 * k);
+    add_carrier(sc.epoch);
+    for (SatObs &so : sc.epoch.sats) {
+      so.values[0].value += 0.5 * n01(rng);
+      so.values[1].value += 0.01 * n01(rng) / 0.19;
+    }
+    // Drives for 20 epochs (6 km), then stands at the end.
+    const double along_m = 300.0 * std::clamp(k - 20, 0, 20);
+    const Eigen::Vector3d d = east * along_m;
+    displace(sc.epoch, sc.nav, sc.cfg, d);
+    const Solution snap = solve_spp(sc.epoch, sc.nav, sc.cfg, kTruth + d);
+    Solution out;
+    assert_true(f.step(sc.epoch, sc.nav, nullptr, snap, out));
+    const bool still = (out.flags & kFlagStandstill) != 0;
+    if (k >= 21 && k <= 40) assert_false(still);
+    if (k >= 44 || (k >= 2 && k < 20)) assert_true(still);
+    if (k >= 22) assert_true((out.position_m - (kTruth + d)).norm() < 3.0);
+  }
+}
+
+// The ionosphere model's error is shared by the whole sky: here every satellite's delay is the
+// broadcast model's times 1 + e, e = +-1 sigma of the model's stated accuracy
+// (SppConfig::iono_error_ratio), on code and (advanced) carrier. Independent per-satellite biases
+// cannot tell it from the height and clock; one shared state can, in the open phase, from the
+// spread of the delays with elevation. The 2-satellite phase's height must then be kept clear
+// of it, with the covariance consistent (NEES) and no height beyond its protection level.
+void common_ionosphere_error_is_carried(void **) {
+  for (const Dynamics dyn : {Dynamics::Static, Dynamics::Vehicle}) {
+    std::mt19937_64 rng(23);
+    std::normal_distribution<double> n01;
+    double sum = 0, sum_u = 0;
+    long count = 0;
+    int beyond = 0;
+    for (int run = 0; run < 20; ++run) {
+      FilterConfig fc;
+      fc.dynamics = dyn;
+      fc.clock_h0 = 2e-20;
+      fc.clock_h_2 = 1e-30;
+      Scenario base = make(false);
+      base.cfg.iono = IonoModel::Klobuchar;
+      NavFilter f(fc, base.cfg);
+      const double e_iono = base.cfg.iono_error_ratio * (run % 2 ? 1.0 : -1.0);
+      for (int k = 0; k < 80; ++k) {
+        Scenario sc = make(false, 0.0, kT + 30.0 * k);
+        sc.cfg.iono = IonoModel::Klobuchar;
+        // The day's broadcast coefficients (USNO, 2005-01-20): metres of slant delay at L1.
+        sc.nav.gps_iono.alpha = {0.1490e-07, -0.7451e-08, -0.5961e-07, 0.1192e-06};
+        sc.nav.gps_iono.beta = {0.1249e+06, -0.1311e+06, 0.0, -0.6554e+05};
+        sc.nav.gps_iono.valid = true;
+        add_carrier(sc.epoch);
+        Solution probe;
+        const std::vector<RangeRow> rows =
+            range_rows(sc.epoch, sc.nav, sc.cfg, kTruth, nullptr, probe);
+        const double lambda_m = kSpeedOfLight_mps / 1575.42e6;
+        for (const RangeRow &r : rows)
+          for (SatObs &so : sc.epoch.sats)
+            if (so.sat == probe.sats[r.use_index].sat) {
+              const double iono = (1.0 + e_iono) * probe.sats[r.use_index].iono_m;
+              so.values[0].value += iono + std::sqrt(r.noise_var_m2) * n01(rng);
+              so.values[1].value += (-iono + 0.01 * n01(rng)) / lambda_m;
+            }
+        const Solution snap = solve_spp(sc.epoch, sc.nav, sc.cfg, kTruth);
+        if (k >= 40) keep_two_highest(sc.epoch, sc.nav);
+        f.add_baro(baro_at(sc.epoch.time));
+        Solution out;
+        if (!f.step(sc.epoch, sc.nav, nullptr, snap, out)) continue;
+        if (k < 45) continue;
+        const Eigen::Vector3d e = out.position_m - kTruth;
+        const Eigen::Matrix3d R = enu_rotation(geodetic_from_ecef(kTruth));
+        const double u = (R * e)(2);
+        sum_u += std::fabs(u);
+        if (std::fabs(u) > out.vpl_m) ++beyond;
+        sum += e.dot(out.covariance_m2.ldlt().solve(e));
+        ++count;
+      }
+    }
+    print_message("%s: 2-satellite NEES with a common ionosphere error %.2f, mean |U| %.2f m, "
+                  "%d beyond VPL, over %ld epochs\n",
+                  dynamics_name(dyn), sum / count, sum_u / count, beyond, count);
+    // Without the state (per-satellite biases only) this run gave 1.33 m (static) and 1.87 m
+    // (vehicle): the shared error went into the height.
+    assert_true(count > 500);
+    assert_true(sum_u / count < 0.7);
+    assert_true(sum / count < 6.0);
+    assert_int_equal(beyond, 0);
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -284,6 +464,9 @@ int main() {
       cmocka_unit_test(clock_jitter_is_carried),
       cmocka_unit_test(code_step_is_excluded),
       cmocka_unit_test(consistent_filter_keeps_its_state),
+      cmocka_unit_test(standstill_holds_a_parked_receiver),
+      cmocka_unit_test(standstill_rejected_when_moving),
+      cmocka_unit_test(common_ionosphere_error_is_carried),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

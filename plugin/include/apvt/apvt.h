@@ -132,6 +132,8 @@ typedef struct {
   char dynamics[16];           /* PVT.dynamics (filter): static | pedestrian | vehicle (default) */
   double clock_h0;             /* PVT.clock_h0 (filter): white FM h0 [s]; NaN (default): measured */
   double clock_h_2;            /* PVT.clock_h_2 (filter): random-walk FM h_-2 [1/s]; NaN: measured */
+  int standstill;              /* PVT.standstill (filter, pedestrian / vehicle): first try "not
+                                  moved since the last epoch" each epoch (default 1) */
 } apvt_config;
 
 apvt_status apvt_config_default(apvt_config *cfg);

@@ -99,7 +99,8 @@ bool engine_config_from(const apvt_config &c, EngineConfig &e, std::string &why)
                   {"PVT.height_constraint (height_paper_ellipsoid)", c.height_paper_ellipsoid},
                   {"PVT.range_bias_carry", c.range_bias_carry},
                   {"PVT.clock_aiding", c.clock_aiding},
-                  {"PVT.baro_aiding", c.baro_aiding}};
+                  {"PVT.baro_aiding", c.baro_aiding},
+                  {"PVT.standstill", c.standstill}};
   for (const auto &sw : switches)
     if (sw.value != 0 && sw.value != 1) {
       why = std::string(sw.key) + ": " + std::to_string(sw.value) + " is not 0 or 1";
@@ -183,6 +184,7 @@ bool engine_config_from(const apvt_config &c, EngineConfig &e, std::string &why)
   }
   e.filter.clock_h0 = c.clock_h0;
   e.filter.clock_h_2 = c.clock_h_2;
+  e.filter.standstill = c.standstill != 0;
   e.clock_window_s = c.clock_window_s;
   e.clock_max_age_s = c.clock_max_age_s;
   e.clock_max_sigma_m = c.clock_max_sigma_m;
@@ -237,6 +239,7 @@ apvt_config api_config_from(const EngineConfig &e) {
   std::snprintf(c.dynamics, sizeof c.dynamics, "%s", dynamics_name(e.filter.dynamics));
   c.clock_h0 = e.filter.clock_h0;
   c.clock_h_2 = e.filter.clock_h_2;
+  c.standstill = e.filter.standstill ? 1 : 0;
   c.clock_window_s = e.clock_window_s;
   c.clock_max_age_s = e.clock_max_age_s;
   c.clock_max_sigma_m = e.clock_max_sigma_m;
@@ -297,6 +300,7 @@ static apvt_status set_field(apvt_config *c, const std::string &k, const char *v
   if (k == "PVT.dynamics") return text(c->dynamics, sizeof c->dynamics);
   if (k == "PVT.clock_h0") return num(c->clock_h0);
   if (k == "PVT.clock_h_2") return num(c->clock_h_2);
+  if (k == "PVT.standstill") return flag(c->standstill);
   if (k == "PVT.raim_fde") return flag(c->raim_fde);
   if (k == "PVT.range_bias_carry") return flag(c->range_bias_carry);
   if (k == "PVT.aiding") return flag(c->aiding);
