@@ -454,6 +454,23 @@ void common_ionosphere_error_is_carried(void **) {
   }
 }
 
+// The filter's weather model comes from the measured drift curve the snapshot's altimeter uses
+// (the paper's Table 3), not from a constant: its drift sigma after a calibration must
+// reproduce the curve (the earlier constants, 2.8 m/h and 1e-4 m^2/s, gave 0.75 m at 15 min
+// and 3.0 m at 60 min against 1.54 and 4.97).
+void weather_model_from_table3(void **) {
+  const std::vector<BaroSigmaPoint> t3 = paper_table3_sigma();
+  const WeatherDrift w = weather_drift_from(t3);
+  print_message("weather drift: tendency %.2f m/h, random walk %.2e m^2/s\n",
+                w.rate_sigma_mps * 3600.0, w.bias_psd_m2ps);
+  assert_true(t3.size() >= 4);
+  for (const BaroSigmaPoint &p : t3) {
+    const double model_m = std::sqrt(w.rate_sigma_mps * w.rate_sigma_mps * p.age_s * p.age_s +
+                                     w.bias_psd_m2ps * p.age_s);
+    assert_true(std::fabs(model_m / p.sigma_m - 1.0) < 0.1);
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -467,6 +484,7 @@ int main() {
       cmocka_unit_test(standstill_holds_a_parked_receiver),
       cmocka_unit_test(standstill_rejected_when_moving),
       cmocka_unit_test(common_ionosphere_error_is_carried),
+      cmocka_unit_test(weather_model_from_table3),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -39,6 +39,25 @@ void acceleration_psd(Dynamics d, double &h, double &v) {
   }
 }
 
+WeatherDrift weather_drift_from(const std::vector<BaroSigmaPoint> &curve) {
+  // sigma^2 = a age^2 + b age, each point weighted by its own variance (relative residuals).
+  Eigen::Matrix2d n = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d y = Eigen::Vector2d::Zero();
+  for (const BaroSigmaPoint &p : curve) {
+    if (!(p.age_s > 0) || !(p.sigma_m > 0)) continue;
+    const double v = p.sigma_m * p.sigma_m;
+    const Eigen::Vector2d row(p.age_s * p.age_s / v, p.age_s / v);
+    n += row * row.transpose();
+    y += row;
+  }
+  WeatherDrift w;
+  const Eigen::Vector2d c = n.ldlt().solve(y);
+  if (!c.allFinite()) return w;
+  w.rate_sigma_mps = std::sqrt(std::max(0.0, c(0)));
+  w.bias_psd_m2ps = std::max(0.0, c(1));
+  return w;
+}
+
 ClockH fit_h_coefficients(const StabilityTable &t) {
   // Columns: tau^-2, tau^-1 / 2, 2 ln2, 2 pi^2 tau / 3, each row divided by the measured AVAR
   // (relative residuals: the table spans decades).
@@ -160,6 +179,11 @@ struct Meas {
 
 NavFilter::NavFilter(const FilterConfig &fc, const SppConfig &cfg)
     : fc_(fc), cfg_(cfg), clock_h_(crystal_default()) {
+  weather_ = weather_drift_from(paper_table3_sigma());
+  if (std::isfinite(fc.baro_rate_sigma_mps)) weather_.rate_sigma_mps = fc.baro_rate_sigma_mps;
+  if (std::isfinite(fc.baro_bias_psd_m2ps)) weather_.bias_psd_m2ps = fc.baro_bias_psd_m2ps;
+  // The tendency changes by about its own size over 3 h.
+  baro_rate_psd_m2ps3_ = weather_.rate_sigma_mps * weather_.rate_sigma_mps / 10800.0;
   if (std::isfinite(fc.clock_h0) && std::isfinite(fc.clock_h_2)) {
     clock_h_.h0 = fc.clock_h0;
     clock_h_.h_1 = 0;
@@ -244,8 +268,8 @@ void NavFilter::start(const Solution &s) {
   P_(kHb, kHb) = kUnknownVar;
   // The broadcast model's stated accuracy (SppConfig::iono_error_ratio, RTKLIB's 0.5).
   P_(kIono, kIono) = cfg_.iono_error_ratio * cfg_.iono_error_ratio;
-  // The tendency starts at none, with its typical size (1 hPa in 3 h) as the sigma.
-  P_(kHbRate, kHbRate) = std::pow(8.3 / 10800.0, 2);
+  // The tendency starts at none, with the weather's typical size as the sigma.
+  P_(kHbRate, kHbRate) = weather_.rate_sigma_mps * weather_.rate_sigma_mps;
   hb_init_ = false;
   t_ = s.time;
   last_update_ = last_clock_fix_ = s.time;
@@ -280,8 +304,8 @@ void NavFilter::propagate(double dt) {
   Q(kB, kD) = Q(kD, kB) = qc(0, 1);
   Q(kD, kD) = qc(1, 1);
   Q(kIsb, kIsb) = kIsbPsd * dt;
-  const double qr = fc_.baro_rate_psd_m2ps3;
-  Q(kHb, kHb) = fc_.baro_bias_psd_m2ps * dt + qr * dt * dt * dt / 3.0;
+  const double qr = baro_rate_psd_m2ps3_;
+  Q(kHb, kHb) = weather_.bias_psd_m2ps * dt + qr * dt * dt * dt / 3.0;
   Q(kHb, kHbRate) = Q(kHbRate, kHb) = qr * dt * dt / 2.0;
   Q(kHbRate, kHbRate) = qr * dt;
   Q(kIono, kIono) = cfg_.iono_error_ratio * cfg_.iono_error_ratio * (1.0 - phi_iono * phi_iono);

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "aiding/allan.hpp"
+#include "aiding/baro.hpp"
 #include "solver/spp.hpp"
 
 namespace apvt {
@@ -67,12 +68,13 @@ struct FilterConfig {
   double phase_sigma_m = 0.01;
   /// Barometer: sensor noise [Pa] (0.1 hPa quantisation / sqrt(12) is 2.9 Pa). The weather
   /// moves the height bias with the pressure tendency, which the filter estimates (a rate
-  /// state) and lets wander: the tendency changes by about its own size, 1 hPa (8.3 m) per 3 h
-  /// (WMO code 0200 calls 2 hPa in 3 h a marked change), over 3 h [m^2/s^3]; a small random
-  /// walk of the bias itself takes what a rate does not [m^2/s].
+  /// state, sigma baro_rate_sigma_mps before any data) and lets wander: the tendency changes by
+  /// about its own size over 3 h (WMO code 0200's period) [m^2/s^3]; a random walk of the bias
+  /// itself takes what a rate does not [m^2/s]. NaN: both from the weather's measured drift,
+  /// the paper's Table 3 (weather_drift_from), the curve the snapshot's altimeter uses.
   double baro_sigma_pa = 3.0;
-  double baro_rate_psd_m2ps3 = (8.3 / 10800.0) * (8.3 / 10800.0) / 10800.0;
-  double baro_bias_psd_m2ps = 1e-4;
+  double baro_rate_sigma_mps = kNaN;
+  double baro_bias_psd_m2ps = kNaN;
   /// Clock model: h0 (white FM) and h_2 (random-walk FM) [s]; NaN: from the measured stability,
   /// a crystal's (h0 2e-19, h_2 2e-20, a TCXO, Brown & Hwang) until measured.
   double clock_h0 = kNaN, clock_h_2 = kNaN;
@@ -83,6 +85,17 @@ struct FilterConfig {
   /// innovation passes the test with nothing excluded (see NavFilter::step).
   bool standstill = true;
 };
+
+/// The weather's drift of a calibrated barometric height as the filter models it: an unknown
+/// tendency (sigma rate_sigma_mps) and a random walk (bias_psd_m2ps), so that the drift's
+/// variance age after a calibration is rate_sigma^2 age^2 + bias_psd age. Fitted by least
+/// squares to a measured curve of RMS drift against age (the paper's Table 3: 1.54 / 2.73 /
+/// 3.97 / 4.97 m at 15 / 30 / 45 / 60 min gives 4.5 m/h and 1.2e-3 m^2/s).
+struct WeatherDrift {
+  double rate_sigma_mps = kNaN;
+  double bias_psd_m2ps = kNaN;
+};
+WeatherDrift weather_drift_from(const std::vector<BaroSigmaPoint> &curve);
 
 /// The oscillator's h-coefficients from its Allan deviations: a non-negative least-squares fit
 /// of AVAR(tau) = 3 sigma_x^2 / tau^2 + h0 / (2 tau) + 2 ln2 h_1 + (2 pi^2 / 3) h_2 tau,
@@ -172,6 +185,8 @@ class NavFilter {
 
   FilterConfig fc_;
   SppConfig cfg_;
+  WeatherDrift weather_;
+  double baro_rate_psd_m2ps3_ = 0;
   /// The model of the current propagation: the configured one, or standstill for the trial.
   bool still_ = false;
   ClockH clock_h_;
