@@ -7,6 +7,9 @@
 //    misleading information (valid and error above a protection level) <= 0.1 % of the
 //    valid blocked epochs, and every epoch with aided PDOP > 6 flagged PDOP_HIGH.
 //  - USNO with its met file cut to one record per 30 min: every blocked epoch still fixed.
+//  - The filter estimator (the filter issue's goals, decided before the runs): with `vehicle`
+//    dynamics, USNO median E, N, U <= 2.5 m and ESBC C2I N <= 10 m; with `static`, USNO E,
+//    N <= 1.5 m; valid >= 50 % of the blocked epochs; misleading information as above.
 // apvt-solve runs from APVT_BIN on ../shared/data; the tables are printed for the record.
 #include <unistd.h>
 
@@ -143,6 +146,63 @@ void test_esbc_c6i_integrity(void **) {
   esbc("C6I", "c6i", "ESBC BDS C6I, default");
 }
 
+// The filter estimator with the given dynamics, through a configuration file as a user sets it.
+std::string filter_config(const char *dynamics, const char *tag) {
+  const std::string path =
+      "/tmp/apvt_experiment_" + std::string(tag) + "_" + std::to_string(getpid()) + ".ini";
+  FILE *f = std::fopen(path.c_str(), "w");
+  assert_non_null(f);
+  std::fprintf(f, "PVT.estimator=filter\nPVT.dynamics=%s\n", dynamics);
+  std::fclose(f);
+  return path;
+}
+
+void assert_mostly_valid(const Result &r) {
+  assert_true(static_cast<double>(r.blocked.valid) >= 0.5 * static_cast<double>(r.blocked.epochs));
+}
+
+void test_usno_filter(void **) {
+  const double truth[3] = {1112189.9031, -4842955.0319, 3985352.2376};
+  for (const char *dyn : {"vehicle", "static"}) {
+    const std::string ini = filter_config(dyn, dyn);
+    ScenarioCsv sol;
+    const bool ok = run("--obs " + usno_file("usno0200.05o") + " --nav " +
+                            usno_file("brdc0200.05n") + " --met " + usno_file("usno0200.05m") +
+                            " --systems G --config " + ini,
+                        dyn, sol);
+    std::remove(ini.c_str());
+    assert_true(ok);
+    const Result r = analyse(sol, truth, (std::string("USNO GPS C1, filter, ") + dyn).c_str());
+    assert_int_equal(r.windows, 12);
+    const double limit_en_m = std::string(dyn) == "static" ? 1.5 : 2.5;
+    assert_true(r.median[10] <= limit_en_m);
+    assert_true(r.median[11] <= limit_en_m);
+    assert_true(r.median[12] <= 2.5);
+    assert_int_equal(r.blocked.fixed, r.blocked.epochs);
+    assert_mostly_valid(r);
+    assert_integrity(r);
+  }
+}
+
+void test_esbc_c2i_filter_vehicle(void **) {
+  APVT_SHARED_FILE(obs, "esbc-2020-177/ESBC00DNK_R_20201770000_01D_30S_MO.rnx.gz");
+  APVT_SHARED_FILE(nav, "esbc-2020-177/ESBC00DNK_R_20201770000_01D_MN.rnx.gz");
+  APVT_SHARED_FILE(baro, "pots-2023-254/POTS00DEU_R_20232540000_01D_05M_MM.rnx.gz");
+  const std::string ini = filter_config("vehicle", "esbc_vehicle");
+  ScenarioCsv sol;
+  const bool ok = run("--obs " + obs + " --nav " + nav + " --baro " + baro +
+                          " --baro-time-of-day --systems C --signal C:C2I --config " + ini,
+                      "esbc_vehicle", sol);
+  std::remove(ini.c_str());
+  assert_true(ok);
+  const double truth[3] = {3582105.2910, 532589.7313, 5232754.8054};
+  const Result r = analyse(sol, truth, "ESBC BDS C2I, filter, vehicle");
+  assert_int_equal(r.windows, 12);
+  assert_true(r.median[11] <= 10.0);  // N: the geometry-bound axis (snapshot 44 m)
+  assert_mostly_valid(r);
+  assert_integrity(r);
+}
+
 }  // namespace
 
 int main() {
@@ -151,6 +211,8 @@ int main() {
       cmocka_unit_test(test_usno_sparse_barometer),
       cmocka_unit_test(test_esbc_c2i_integrity),
       cmocka_unit_test(test_esbc_c6i_integrity),
+      cmocka_unit_test(test_usno_filter),
+      cmocka_unit_test(test_esbc_c2i_filter_vehicle),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
