@@ -280,9 +280,10 @@ void NavFilter::propagate(double dt) {
   if (!(dt > 0)) return;
   const int n = static_cast<int>(x_.size());
   Eigen::MatrixXd F = Eigen::MatrixXd::Identity(n, n);
-  // Standing still: the position is carried over, not moved by a velocity estimate (whose
-  // uncertainty across two lines of sight can be tens of m/s).
-  if (!(still_ || fc_.dynamics == Dynamics::Static)) F.block<3, 3>(kR, kV) = Eigen::Matrix3d::Identity() * dt;
+  // Standing still (the trial, or static dynamics): the position is carried over, not moved by
+  // a velocity estimate (whose uncertainty across two lines of sight can be tens of m/s).
+  const bool held = still_ || fc_.dynamics == Dynamics::Static;
+  if (!held) F.block<3, 3>(kR, kV) = Eigen::Matrix3d::Identity() * dt;
   F(kB, kD) = dt;
   F(kHb, kHbRate) = dt;
   const double phi = std::exp(-dt / fc_.range_bias_tau_s);
@@ -315,7 +316,7 @@ void NavFilter::propagate(double dt) {
     if (kv.second.amb >= 0) Q(kv.second.amb, kv.second.amb) = fc_.ambiguity_psd_m2ps * dt;
   }
   P_ = F * P_ * F.transpose() + Q;
-  if (still_ || fc_.dynamics == Dynamics::Static) {
+  if (held) {
     // Not moving: the velocity is zero, known to the static model's spread.
     x_.segment<3>(kV).setZero();
     P_.middleRows<3>(kV).setZero();

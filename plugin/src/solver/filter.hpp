@@ -48,7 +48,8 @@ const char *dynamics_name(Dynamics d);  // "static", "pedestrian", "vehicle"
 /// Systems, 2nd ed., sec. 9.4.2.2: about 1 for a pedestrian, 10 for a road vehicle
 /// horizontally). Vertically, on land, motion follows the ground: road grades stay below ~10 %,
 /// so the vertical amplitude is a tenth of the horizontal and its PSD a hundredth. Static:
-/// the antenna does not move (1e-8: zero would make the filter deaf to a bad start).
+/// the antenna does not move; the filter carries the position and holds the velocity at zero,
+/// and 1e-8 is the small position noise that keeps it from going deaf to a bad start.
 void acceleration_psd(Dynamics d, double &horizontal_m2ps3, double &vertical_m2ps3);
 
 struct FilterConfig {
