@@ -143,8 +143,9 @@ class NavFilter {
   /// stands only if the whole innovation vector (code, carrier, Doppler) passes the chi-square
   /// test without any exclusion, otherwise the epoch is solved again from the saved state
   /// with the configured dynamics. Motion shows in the Doppler and carrier rows unless it is
-  /// exactly across every line of sight and level (with two satellites: along their cross
-  /// product, if that is horizontal); such motion is what no GNSS measurement can see.
+  /// perpendicular to every line of sight and has no vertical part for the barometer to see
+  /// (with two satellites: along their cross product, if that is horizontal); no GNSS
+  /// measurement can see such motion.
   bool step(const ObsEpoch &epoch, const NavContext &nav, const MetSample *met,
             const Solution &snapshot, Solution &out);
 
