@@ -294,7 +294,7 @@ void NavFilter::propagate(double dt) {
   x_ = F * x_;
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n, n);
   double ah, av;
-  acceleration_psd(still_ ? Dynamics::Static : fc_.dynamics, ah, av);
+  acceleration_psd(held ? Dynamics::Static : fc_.dynamics, ah, av);
   const Eigen::Matrix3d R = enu_rotation(geodetic_from_ecef(position()));
   const Eigen::Matrix3d qa = R.transpose() * Eigen::Vector3d(ah, ah, av).asDiagonal() * R;
   Q.block<3, 3>(kR, kR) = qa * dt * dt * dt / 3.0;
@@ -348,14 +348,8 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
     if (!snapshot_good) return false;
     start(snapshot);
   } else if (fc_.standstill && fc_.dynamics != Dynamics::Static) {
-    // The trial runs on the live state; a rejected one is undone from these copies.
-    const Eigen::VectorXd x = x_;
-    const Eigen::MatrixXd P = P_;
-    const GpsTime t = t_, last_update = last_update_, last_clock_fix = last_clock_fix_;
-    const std::map<SatId, SatStates> sats = sats_;
-    const std::vector<MetSample> baro_pending = baro_pending_;
-    const bool have_baro_ref = have_baro_ref_, hb_init = hb_init_;
-    const MetSample baro_ref = baro_ref_;
+    // The trial runs on the live state; a rejected one is undone from this copy.
+    const NavFilter saved = *this;
     still_ = true;
     const bool still = update(epoch, nav, met, snapshot, out, true);
     still_ = false;
@@ -363,17 +357,7 @@ bool NavFilter::step(const ObsEpoch &epoch, const NavContext &nav, const MetSamp
       out.flags |= kFlagStandstill;
       return true;
     }
-    init_ = true;
-    x_ = x;
-    P_ = P;
-    t_ = t;
-    last_update_ = last_update;
-    last_clock_fix_ = last_clock_fix;
-    sats_ = sats;
-    baro_pending_ = baro_pending;
-    have_baro_ref_ = have_baro_ref;
-    hb_init_ = hb_init;
-    baro_ref_ = baro_ref;
+    *this = saved;
   }
   return update(epoch, nav, met, snapshot, out, false);
 }
