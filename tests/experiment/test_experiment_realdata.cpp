@@ -125,27 +125,6 @@ void test_usno_sparse_barometer(void **) {
   assert_integrity(r);
 }
 
-void esbc(const char *signal, const char *tag, const char *name) {
-  APVT_SHARED_FILE(obs, "esbc-2020-177/ESBC00DNK_R_20201770000_01D_30S_MO.rnx.gz");
-  APVT_SHARED_FILE(nav, "esbc-2020-177/ESBC00DNK_R_20201770000_01D_MN.rnx.gz");
-  APVT_SHARED_FILE(baro, "pots-2023-254/POTS00DEU_R_20232540000_01D_05M_MM.rnx.gz");
-  ScenarioCsv sol;
-  assert_true(run("--obs " + obs + " --nav " + nav + " --baro " + baro +
-                      " --baro-time-of-day --systems C --signal C:" + signal,
-                  tag, sol));
-  const double truth[3] = {3582105.2910, 532589.7313, 5232754.8054};
-  const Result r = analyse(sol, truth, name);
-  assert_int_equal(r.windows, 12);
-  assert_integrity(r);
-}
-
-void test_esbc_c2i_integrity(void **) {
-  esbc("C2I", "c2i", "ESBC BDS C2I, default");
-}
-void test_esbc_c6i_integrity(void **) {
-  esbc("C6I", "c6i", "ESBC BDS C6I, default");
-}
-
 // The filter estimator with the given dynamics, through a configuration file as a user sets it.
 std::string filter_config(const char *dynamics, const char *tag) {
   const std::string path =
@@ -155,6 +134,35 @@ std::string filter_config(const char *dynamics, const char *tag) {
   std::fprintf(f, "PVT.estimator=filter\nPVT.dynamics=%s\n", dynamics);
   std::fclose(f);
   return path;
+}
+
+// ESBC BDS on one signal with the transplanted POTS pressure: the default, or the filter with
+// the given dynamics.
+Result esbc_run(const char *signal, const char *filter_dynamics, const char *tag,
+                const char *name) {
+  APVT_SHARED_FILE(obs, "esbc-2020-177/ESBC00DNK_R_20201770000_01D_30S_MO.rnx.gz");
+  APVT_SHARED_FILE(nav, "esbc-2020-177/ESBC00DNK_R_20201770000_01D_MN.rnx.gz");
+  APVT_SHARED_FILE(baro, "pots-2023-254/POTS00DEU_R_20232540000_01D_05M_MM.rnx.gz");
+  const std::string ini = filter_dynamics ? filter_config(filter_dynamics, tag) : "";
+  ScenarioCsv sol;
+  const bool ok = run("--obs " + obs + " --nav " + nav + " --baro " + baro +
+                          " --baro-time-of-day --systems C --signal C:" + signal +
+                          (ini.empty() ? "" : " --config " + ini),
+                      tag, sol);
+  if (!ini.empty()) std::remove(ini.c_str());
+  assert_true(ok);
+  const double truth[3] = {3582105.2910, 532589.7313, 5232754.8054};
+  const Result r = analyse(sol, truth, name);
+  assert_int_equal(r.windows, 12);
+  assert_integrity(r);
+  return r;
+}
+
+void test_esbc_c2i_integrity(void **) {
+  esbc_run("C2I", nullptr, "c2i", "ESBC BDS C2I, default");
+}
+void test_esbc_c6i_integrity(void **) {
+  esbc_run("C6I", nullptr, "c6i", "ESBC BDS C6I, default");
 }
 
 void assert_mostly_valid(const Result &r) {
@@ -185,22 +193,9 @@ void test_usno_filter(void **) {
 }
 
 void test_esbc_c2i_filter_vehicle(void **) {
-  APVT_SHARED_FILE(obs, "esbc-2020-177/ESBC00DNK_R_20201770000_01D_30S_MO.rnx.gz");
-  APVT_SHARED_FILE(nav, "esbc-2020-177/ESBC00DNK_R_20201770000_01D_MN.rnx.gz");
-  APVT_SHARED_FILE(baro, "pots-2023-254/POTS00DEU_R_20232540000_01D_05M_MM.rnx.gz");
-  const std::string ini = filter_config("vehicle", "esbc_vehicle");
-  ScenarioCsv sol;
-  const bool ok = run("--obs " + obs + " --nav " + nav + " --baro " + baro +
-                          " --baro-time-of-day --systems C --signal C:C2I --config " + ini,
-                      "esbc_vehicle", sol);
-  std::remove(ini.c_str());
-  assert_true(ok);
-  const double truth[3] = {3582105.2910, 532589.7313, 5232754.8054};
-  const Result r = analyse(sol, truth, "ESBC BDS C2I, filter, vehicle");
-  assert_int_equal(r.windows, 12);
+  const Result r = esbc_run("C2I", "vehicle", "esbc_vehicle", "ESBC BDS C2I, filter, vehicle");
   assert_true(r.median[11] <= 10.0);  // N: the geometry-bound axis (snapshot 44 m)
   assert_mostly_valid(r);
-  assert_integrity(r);
 }
 
 }  // namespace

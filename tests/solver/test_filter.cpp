@@ -89,6 +89,15 @@ void process_noise_from_h(void **) {
   assert_near(f.h_2 / h.h_2, 1.0, 1e-6);
 }
 
+// A rubidium-like clock, given (not measured), with the dynamics of the test.
+FilterConfig given_clock(Dynamics dynamics) {
+  FilterConfig fc;
+  fc.dynamics = dynamics;
+  fc.clock_h0 = 2e-20;
+  fc.clock_h_2 = 1e-30;
+  return fc;
+}
+
 // NEES: a static receiver, code rows with a constant bias per satellite drawn from the bias
 // variance the model assigns and white noise from its noise variance. Averaged over runs and
 // epochs, e' P^-1 e of the position must be near 3 (chi-square, 3 dof): far above says the
@@ -99,10 +108,7 @@ void covariance_consistency(void **) {
   double sum = 0;
   long count = 0;
   for (int run = 0; run < 20; ++run) {
-    FilterConfig fc;
-    fc.dynamics = Dynamics::Static;
-    fc.clock_h0 = 2e-20;  // a rubidium-like clock, given
-    fc.clock_h_2 = 1e-30;
+    FilterConfig fc = given_clock(Dynamics::Static);
     Scenario base = make(false);
     NavFilter f(fc, base.cfg);
     std::map<SatId, double> bias;
@@ -144,6 +150,15 @@ void add_carrier(ObsEpoch &ep) {
     std::strcpy(l.code.data(), "L1C");
     l.value = (so.values[0].value - 1000.0 - 10.0 * so.sat.prn) / lambda_m;
     so.values.push_back(l);
+  }
+}
+
+// Receiver noise on an epoch with carrier (add_carrier): 0.5 m on each code, 1 cm on each
+// carrier (in L1 cycles), drawn satellite by satellite.
+void add_noise(ObsEpoch &ep, std::mt19937_64 &rng, std::normal_distribution<double> &n01) {
+  for (SatObs &so : ep.sats) {
+    so.values[0].value += 0.5 * n01(rng);
+    so.values[1].value += 0.01 * n01(rng) / 0.19;
   }
 }
 
@@ -220,10 +235,7 @@ void clock_jitter_is_carried(void **) {
 // step shows only in their difference. The innovation test must blame that code row (and
 // pass without it), not the rows whose innovations merely look large on the diagonal.
 void code_step_is_excluded(void **) {
-  FilterConfig fc;
-  fc.dynamics = Dynamics::Vehicle;
-  fc.clock_h0 = 2e-20;
-  fc.clock_h_2 = 1e-30;
+  FilterConfig fc = given_clock(Dynamics::Vehicle);
   Scenario base = make(false);
   NavFilter f(fc, base.cfg);
   std::mt19937_64 rng(3);
@@ -236,10 +248,7 @@ void code_step_is_excluded(void **) {
       for (SatObs &so : sc.epoch.sats)
         if (so.sat == faulty) so.values[0].value += 25.0;
     add_carrier(sc.epoch);
-    for (SatObs &so : sc.epoch.sats) {
-      so.values[0].value += 0.5 * n01(rng);
-      so.values[1].value += 0.01 * n01(rng) / 0.19;
-    }
+    add_noise(sc.epoch, rng, n01);
     const Solution snap = solve_spp(sc.epoch, sc.nav, sc.cfg, kTruth);
     Solution out;
     assert_true(f.step(sc.epoch, sc.nav, nullptr, snap, out));
@@ -257,10 +266,7 @@ void code_step_is_excluded(void **) {
 // passes a single epoch's residual test but not the filter's prediction. A filter whose own
 // innovations pass keeps its state; only one that fails them starts again from the snapshot.
 void consistent_filter_keeps_its_state(void **) {
-  FilterConfig fc;
-  fc.dynamics = Dynamics::Static;
-  fc.clock_h0 = 2e-20;
-  fc.clock_h_2 = 1e-30;
+  FilterConfig fc = given_clock(Dynamics::Static);
   Scenario base = make(false);
   NavFilter f(fc, base.cfg);
   for (int k = 0; k < 30; ++k) {
@@ -307,11 +313,8 @@ void standstill_holds_a_parked_receiver(void **) {
   for (const bool standstill : {true, false}) {
     std::mt19937_64 rng(17);
     std::normal_distribution<double> n01;
-    FilterConfig fc;
-    fc.dynamics = Dynamics::Vehicle;
+    FilterConfig fc = given_clock(Dynamics::Vehicle);
     fc.standstill = standstill;
-    fc.clock_h0 = 2e-20;
-    fc.clock_h_2 = 1e-30;
     Scenario base = make(false);
     NavFilter f(fc, base.cfg);
     double sum = 0, worst_m = 0, hpl_m = 0;
@@ -319,10 +322,7 @@ void standstill_holds_a_parked_receiver(void **) {
     for (int k = 0; k < 60; ++k) {
       Scenario sc = make(false, 0.0, kT + 30.0 * k);
       add_carrier(sc.epoch);
-      for (SatObs &so : sc.epoch.sats) {
-        so.values[0].value += 0.5 * n01(rng);
-        so.values[1].value += 0.01 * n01(rng) / 0.19;
-      }
+      add_noise(sc.epoch, rng, n01);
       const Solution snap = solve_spp(sc.epoch, sc.nav, sc.cfg, kTruth);
       if (k >= 20) keep_two_highest(sc.epoch, sc.nav);
       f.add_baro(baro_at(sc.epoch.time));
@@ -357,10 +357,7 @@ void standstill_holds_a_parked_receiver(void **) {
 void standstill_rejected_when_moving(void **) {
   std::mt19937_64 rng(19);
   std::normal_distribution<double> n01;
-  FilterConfig fc;
-  fc.dynamics = Dynamics::Vehicle;
-  fc.clock_h0 = 2e-20;
-  fc.clock_h_2 = 1e-30;
+  FilterConfig fc = given_clock(Dynamics::Vehicle);
   Scenario base = make(false);
   NavFilter f(fc, base.cfg);
   const Eigen::Matrix3d R = enu_rotation(geodetic_from_ecef(kTruth));
@@ -368,10 +365,7 @@ void standstill_rejected_when_moving(void **) {
   for (int k = 0; k < 60; ++k) {
     Scenario sc = make(false, 0.0, kT + 30.0 * k);
     add_carrier(sc.epoch);
-    for (SatObs &so : sc.epoch.sats) {
-      so.values[0].value += 0.5 * n01(rng);
-      so.values[1].value += 0.01 * n01(rng) / 0.19;
-    }
+    add_noise(sc.epoch, rng, n01);
     // Drives for 20 epochs (6 km), then stands at the end.
     const double along_m = 300.0 * std::clamp(k - 20, 0, 20);
     const Eigen::Vector3d d = east * along_m;
@@ -400,10 +394,7 @@ void common_ionosphere_error_is_carried(void **) {
     long count = 0;
     int beyond = 0;
     for (int run = 0; run < 20; ++run) {
-      FilterConfig fc;
-      fc.dynamics = dyn;
-      fc.clock_h0 = 2e-20;
-      fc.clock_h_2 = 1e-30;
+      FilterConfig fc = given_clock(dyn);
       Scenario base = make(false);
       base.cfg.iono = IonoModel::Klobuchar;
       NavFilter f(fc, base.cfg);
@@ -445,8 +436,8 @@ void common_ionosphere_error_is_carried(void **) {
     print_message("%s: 2-satellite NEES with a common ionosphere error %.2f, mean |U| %.2f m, "
                   "%d beyond VPL, over %ld epochs\n",
                   dynamics_name(dyn), sum / count, sum_u / count, beyond, count);
-    // Without the state (per-satellite biases only) this run gave 1.33 m (static) and 1.87 m
-    // (vehicle): the shared error went into the height.
+    // Without the state (per-satellite biases only) the static run gave 1.87 m: the shared
+    // error went into the height.
     assert_true(count > 500);
     assert_true(sum_u / count < 0.7);
     assert_true(sum / count < 6.0);
