@@ -240,6 +240,35 @@ static void test_kepler(void **) {
     }
 }
 
+// spp's order: the clock at reception minus flight time, then the orbit a clock offset
+// earlier, started from the clock's root and its sine and cosine (no trigonometry of its own).
+// The state must be the cold start's: the same root to Kepler's tolerance, 1e-13 rad, which
+// is 3 um along the orbit and a sub-ps clock.
+static void test_carried_kepler_root(void **) {
+  const Ephemeris e = g17();
+  for (double tk = -7200; tk <= 7200; tk += 450) {
+    const GpsTime t = e.toe + tk;
+    KeplerRoot root;
+    const double dts_s = sat_clock_s(e, t, &root);
+    assert_true(std::isfinite(root.ecc_rad));
+    assert_true(std::fabs(root.sin_e - std::sin(root.ecc_rad)) < 1e-15);
+    assert_true(std::fabs(root.cos_e - std::cos(root.ecc_rad)) < 1e-15);
+    SatState warm, cold;
+    assert_true(sat_state(e, t - dts_s, warm, &root));
+    assert_true(sat_state(e, t - dts_s, cold));
+    assert_true((warm.position_m - cold.position_m).norm() < 3e-6);
+    assert_true((warm.velocity_mps - cold.velocity_mps).norm() < 1e-9);
+    assert_true(std::fabs(warm.clock_s - cold.clock_s) < 1e-15);
+    assert_true(std::fabs(warm.clock_s - sat_clock_s(e, t - dts_s)) < 1e-15);
+  }
+  // A record with no orbit leaves no root to start from.
+  Ephemeris bad = e;
+  bad.sqrt_a_sqrtm = 0;
+  KeplerRoot root{1.0, 0.5, 0.5};
+  sat_clock_s(bad, e.toe, &root);
+  assert_true(std::isnan(root.ecc_rad));
+}
+
 static void test_gps_against_rtklib_and_sp3(void **) {
   const Ephemeris e = g17();
   check_against_rtklib(e, {gpst(2020, 6, 25, 3, 14, 59.923993), 10975844.781, 20082800.943,
@@ -566,6 +595,7 @@ static void test_store_speed(void **) {
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_kepler),
+      cmocka_unit_test(test_carried_kepler_root),
       cmocka_unit_test(test_gps_against_rtklib_and_sp3),
       cmocka_unit_test(test_bds_against_rtklib),
       cmocka_unit_test(test_bds_geo_sanity),

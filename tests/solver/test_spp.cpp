@@ -92,6 +92,38 @@ static void test_engine_order_and_seed(void **) {
   assert_true(s.iterations < cold_iterations);
 }
 
+// The pointing and atmosphere are reused within kPointingReuse_m (1 m) of where they were
+// computed, the troposphere's height dependence carried to first order. With the models on
+// (standard atmosphere: 3e-4 m of zenith delay per metre of height), fixes seeded 0.9 m away
+// (reused to the end), 40 m away (computed again near the fix) and at the Earth's centre (a
+// cold start) must agree as the reuse claims: each row's model within 2e-5 m, so the fix
+// within 2e-5 m x sqrt(n) x GDOP, times 3 for the elevation weights' spread. Reusing the
+// slant delay as it was, without its height rate, moves the 0.9 m seed's fix by 0.8 mm.
+static void test_pointing_reuse_is_invisible(void **) {
+  Scenario sc = make(false);
+  sc.cfg.iono = IonoModel::Klobuchar;
+  sc.cfg.tropo = TropoModel::Saastamoinen;
+  sc.nav.gps_iono.alpha = {1.2e-8, 1.5e-8, -6.0e-8, -1.2e-7};
+  sc.nav.gps_iono.beta = {1.0e5, 1.2e5, -6.6e4, -5.2e5};
+  sc.nav.gps_iono.valid = true;
+  const Solution cold = solve_spp(sc.epoch, sc.nav, sc.cfg, Eigen::Vector3d::Zero());
+  // FULL and converged; not valid: the broadcast ionosphere's sigma puts the HPL above 40 m.
+  assert_int_equal(static_cast<int>(cold.mode), static_cast<int>(SolutionMode::Full));
+  // The models move the fix by metres: a reuse that kept the seed's models would show.
+  assert_true((cold.position_m - kTruth).norm() > 1.0);
+  const double bound_m =
+      2e-5 * std::sqrt(static_cast<double>(cold.n_sats)) * cold.dop.gdop * 3.0;
+  const Eigen::Vector3d dir = Eigen::Vector3d(0.3, -0.8, 0.5).normalized();
+  for (double offset_m : {0.9, 40.0}) {
+    const Solution s = solve_spp(sc.epoch, sc.nav, sc.cfg, cold.position_m + offset_m * dir);
+    assert_int_equal(static_cast<int>(s.mode), static_cast<int>(SolutionMode::Full));
+    const double d = (s.position_m - cold.position_m).norm();
+    if (!(d <= bound_m))
+      fail_msg("seed %.1f m away: %.3g m from the cold start (bound %.3g m)", offset_m, d,
+               bound_m);
+  }
+}
+
 // The epoch's ephemerides with one satellite's record changed: finite fields (the store takes
 // them) whose orbit nonetheless evaluates to NaN or infinity.
 static NavContext nav_with(const Scenario &sc, size_t index, void (*poison)(Ephemeris &)) {
@@ -244,6 +276,7 @@ int main() {
       cmocka_unit_test(test_recovers_truth),         cmocka_unit_test(test_excludes_single_fault),
       cmocka_unit_test(test_too_few_and_bad_values), cmocka_unit_test(test_two_systems_isb),
       cmocka_unit_test(test_engine_order_and_seed),
+      cmocka_unit_test(test_pointing_reuse_is_invisible),
       cmocka_unit_test(test_non_finite_satellite_is_dropped),
       cmocka_unit_test(test_engine_seeds_from_trusted_only),
       cmocka_unit_test(test_mirror_prior_radius),

@@ -90,14 +90,16 @@ void sincos_less(double s, double c, double d, double &sin_out, double &cos_out)
 }
 
 // [GPS] Table 20-IV, "Kepler's equation of eccentric anomaly (may be solved by iteration)":
-// Newton's method from E = M (or a nearby guess) converges quadratically for the small
+// Newton's method from E = M (or a nearby start) converges quadratically for the small
 // eccentricities of navigation orbits (3-5 steps from M); the iteration cap only guards
 // absurd input. Also gives sin E and cos E at the root: the last iteration's sine and
-// cosine, carried over its (tiny) final step.
-double solve_kepler(double mean_anomaly_rad, double e, double guess_rad, double &sin_e,
+// cosine, carried over its (tiny) final step. A start with its sine and cosine known skips
+// their evaluation: from a root a millisecond away the first step is the last.
+double solve_kepler(double mean_anomaly_rad, double e, const KeplerRoot &start, double &sin_e,
                     double &cos_e) {
-  double ecc = std::isfinite(guess_rad) ? guess_rad : mean_anomaly_rad;
-  double s = std::sin(ecc), c = std::cos(ecc), d = 0;
+  const bool known = std::isfinite(start.ecc_rad);
+  double ecc = known ? start.ecc_rad : mean_anomaly_rad;
+  double s = known ? start.sin_e : std::sin(ecc), c = known ? start.cos_e : std::cos(ecc), d = 0;
   for (int i = 0; i < kKeplerMaxIter; ++i) {
     d = (ecc - e * s - mean_anomaly_rad) / (1.0 - e * c);
     ecc -= d;
@@ -115,15 +117,17 @@ double solve_kepler(double mean_anomaly_rad, double e, double guess_rad, double 
 }  // namespace
 
 double kepler_eccentric_anomaly(double mean_anomaly_rad, double e, double guess_rad) {
+  KeplerRoot start;
+  if (std::isfinite(guess_rad)) start = {guess_rad, std::sin(guess_rad), std::cos(guess_rad)};
   double s, c;
-  return solve_kepler(mean_anomaly_rad, e, guess_rad, s, c);
+  return solve_kepler(mean_anomaly_rad, e, start, s, c);
 }
 
 // Velocity is analytic: the time derivative of every step of Table 20-IV (with the GEO
 // rotation differentiated for BDS GEO). It costs a few multiplications, is exact for the
 // model (no step-size trade-off) and is checked against a central finite difference in
 // test_ephemeris.
-bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc_guess_rad) {
+bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, const KeplerRoot *start) {
   if (!usable(eph)) return false;
   const SysConst k = constants(eph.sat.sys);
   const bool geo = is_bds_geo(eph.sat);
@@ -136,7 +140,7 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc
   const double tk = t - eph.toe;
   const double m = eph.m0_rad + n * tk;
   double sin_e, cos_e;
-  solve_kepler(m, eph.e, ecc_guess_rad, sin_e, cos_e);
+  solve_kepler(m, eph.e, start ? *start : KeplerRoot{}, sin_e, cos_e);
   const double one_m_ecos = 1.0 - eph.e * cos_e;
   const double e_dot = n / one_m_ecos;
 
@@ -218,17 +222,18 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc
 // Includes the relativistic term, so it equals sat_state().clock_s at the same time (bit for
 // bit from the same start of Kepler's equation; from another start the roots agree to 1e-13
 // rad, 1e-20 s of clock): a caller that corrects the transmission time with this value and
-// then evaluates sat_state sees one consistent clock. Its eccentric anomaly is the orbit's
-// starting point 1 ms later (spp's candidates).
-double sat_clock_s(const Ephemeris &eph, const GpsTime &t, double *ecc_rad) {
-  if (ecc_rad) *ecc_rad = kNaN;
+// then evaluates sat_state sees one consistent clock. Its root (with the root's sine and
+// cosine) is the orbit's starting point 1 ms later (spp's candidates).
+double sat_clock_s(const Ephemeris &eph, const GpsTime &t, KeplerRoot *root) {
+  if (root) *root = KeplerRoot{};
   if (!usable(eph)) return eph.af0_s + eph.af1_sps * (t - eph.toc);
   const SysConst k = constants(eph.sat.sys);
   const double a = eph.sqrt_a_sqrtm * eph.sqrt_a_sqrtm;
   const double n = std::sqrt(k.mu / (a * a * a)) + eph.delta_n_radps;
   double sin_e, cos_e;
-  const double ecc = solve_kepler(eph.m0_rad + n * (t - eph.toe), eph.e, kNaN, sin_e, cos_e);
-  if (ecc_rad) *ecc_rad = ecc;
+  const double ecc =
+      solve_kepler(eph.m0_rad + n * (t - eph.toe), eph.e, KeplerRoot{}, sin_e, cos_e);
+  if (root) *root = {ecc, sin_e, cos_e};
   return clock_at(eph, t, sin_e, k.f);
 }
 

@@ -21,19 +21,28 @@ struct SatState {
   double variance_m2 = 0;  ///< from URA
 };
 
+/// A root of Kepler's equation with its sine and cosine: a start for the same orbit a moment
+/// later, which then needs no trigonometry of its own (its first Newton step is below 1e-3
+/// rad, where the carried sine and cosine are advanced by series exact in double).
+struct KeplerRoot {
+  double ecc_rad = kNaN;  ///< NaN: none (the record has no orbit)
+  double sin_e = 0, cos_e = 1;
+};
+
 /// Satellite position, velocity and clock at GPST t (signal transmission time).
-/// Returns false when the record cannot be evaluated (e.g. sqrt(A) = 0). ecc_guess_rad: an
-/// eccentric anomaly near the answer (sat_clock_s's, a millisecond earlier) to start Kepler's
-/// equation from; NaN starts from the mean anomaly.
-bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, double ecc_guess_rad = kNaN);
+/// Returns false when the record cannot be evaluated (e.g. sqrt(A) = 0). start: a root near
+/// the answer (sat_clock_s's, a millisecond earlier) to start Kepler's equation from; none
+/// (or a NaN one) starts from the mean anomaly.
+bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out,
+               const KeplerRoot *start = nullptr);
 
 /// Eccentric anomaly E [rad] solving Kepler's equation E - e sin(E) = M to 1e-13 rad, from
 /// guess_rad when it is finite, else from M.
 double kepler_eccentric_anomaly(double mean_anomaly_rad, double e, double guess_rad = kNaN);
 
-/// Satellite clock offset only (cheap, used to correct the transmission time); the eccentric
-/// anomaly it solved goes to *ecc_rad when given (NaN for a record that has no orbit).
-double sat_clock_s(const Ephemeris &eph, const GpsTime &t, double *ecc_rad = nullptr);
+/// Satellite clock offset only (cheap, used to correct the transmission time); the root of
+/// Kepler's equation it solved goes to *root when given (NaN for a record that has no orbit).
+double sat_clock_s(const Ephemeris &eph, const GpsTime &t, KeplerRoot *root = nullptr);
 
 /// Group delay [s] to subtract from the satellite clock for a code ("C1C", "C1", "P1",
 /// "C2I", "C2Q", "C2X", "C1I", "C7I", "C6I" ...): GPS L1 -> TGD, L2 -> gamma*TGD; BDS B1I any

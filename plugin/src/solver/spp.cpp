@@ -72,19 +72,29 @@ double gamma_q(double a, double x) {
 }
 
 // What linearise derives from the receiver position through the satellite's direction: the
-// pointing and the atmosphere along it. Both change by less than 2e-5 m per metre the receiver
-// moves (at 5 deg elevation the troposphere's mapping slope, 300 m/rad, times the 1/20000 km
-// the elevation turns per metre). The last iteration's step, the final residuals, the report
-// and the exclusion trials all linearise within a centimetre of an earlier point: there they
-// are reused (2e-7 m at most, invisible even through a two-satellite fix's DOP of 100), where
-// the solver otherwise repeats the same trigonometry four to ten times an epoch. Farther
-// than that they are computed again, so the fix is the one the exact model gives.
-constexpr double kPointingReuse_m = 0.01;
+// pointing and the atmosphere along it. Through the direction they change by less than 2e-5 m
+// per metre the receiver moves (at 5 deg elevation the troposphere's mapping slope, 300 m/rad,
+// times the 1/20000 km the elevation turns per metre). The troposphere also thins with height,
+// by 3e-4 m of zenith delay per metre up (standard atmosphere; ten times that along a 5 deg
+// slant): that part is carried to first order, by the slant's height rate along the local
+// vertical (its second order: 1e-8 m over a metre). Within a metre of the point where they
+// were computed they are reused: at most 2e-5 m per satellite, 1/25000 of the smallest range
+// sigma the weights assign (0.5 m), so with n satellites the fix moves by at most
+// sqrt(n)/25000 of its own sigma whatever its DOP (measured on the shared days: within the
+// CSV's 0.1 mm at PDOP 2, 0.4 mm at a BeiDou pair's PDOP 1300). An epoch seeded from the
+// previous fix moves less than a metre in its first step (carrier-smoothed ranges: on the USNO
+// day this halved the pointing work of a FULL epoch), and every later iteration, the final
+// residuals, the report and the exclusion trials are closer still; there the solver otherwise
+// repeats the same trigonometry two to ten times an epoch. Farther away they are computed
+// again, so a cold start or a fast vehicle converges on the exact model.
+constexpr double kPointingReuse_m = 1.0;
 struct Pointing {
   bool set = false;
   Eigen::Vector3d at_m = Eigen::Vector3d::Zero();
   double az_rad = 0, el_rad = 0, iono_m = 0, tropo_m = 0;
   double sin_el = 1;  // the variance model's, once per pointing rather than per iteration
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();  // the local vertical at at_m (ECEF)
+  double tropo_per_up_m = 0;                     // d(tropo_m)/d(height) [m/m]
 };
 
 // A measurement that survived the per-satellite checks, with what is fixed for the epoch.
@@ -198,6 +208,7 @@ struct Geometry {
   bool have_position;
   EnuFrame frame;  // once per linearisation: every satellite's azimuth and elevation use it
   SaastamoinenZenith zenith;  // and the troposphere's zenith delays at it
+  double zenith_per_up_m = 0;  // their sum's rate with height (a 1 m forward difference)
 };
 
 // The pointing and atmosphere of line of sight los from the receiver at frame (below the
@@ -221,8 +232,13 @@ Pointing point(const Candidate &c, const Eigen::Vector3d &x, const Geometry &geo
           klobuchar_gps_m(nav.gps_iono, frame.geo, p.az_rad, p.el_rad, epoch.time.tow_s) * r * r;
     }
   }
-  if (cfg.tropo == TropoModel::Saastamoinen)
+  if (cfg.tropo == TropoModel::Saastamoinen) {
     p.tropo_m = saastamoinen_slant_m(geometry.zenith, p.el_rad);
+    if (p.tropo_m != 0) {
+      p.up = frame.rotation.row(2).transpose();
+      p.tropo_per_up_m = geometry.zenith_per_up_m / p.sin_el;
+    }
+  }
   return p;
 }
 
@@ -263,12 +279,22 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
       if (!(p.set && (x - p.at_m).squaredNorm() < kPointingReuse_m * kPointingReuse_m)) {
         if (!have_frame) {
           g.frame = enu_frame(x);
-          if (cfg.tropo == TropoModel::Saastamoinen)
-            g.zenith = met ? saastamoinen_zenith(g.frame.geo, met->pressure_pa, met->temperature_k,
-                                                 std::isfinite(met->humidity_pct)
-                                                     ? met->humidity_pct / 100.0
-                                                     : 0.7)
-                           : saastamoinen_zenith(g.frame.geo);
+          if (cfg.tropo == TropoModel::Saastamoinen) {
+            const auto zenith_at = [&](const Geodetic &geo) {
+              return met ? saastamoinen_zenith(geo, met->pressure_pa, met->temperature_k,
+                                               std::isfinite(met->humidity_pct)
+                                                   ? met->humidity_pct / 100.0
+                                                   : 0.7)
+                         : saastamoinen_zenith(geo);
+            };
+            g.zenith = zenith_at(g.frame.geo);
+            Geodetic above = g.frame.geo;
+            above.height_m += 1.0;
+            const SaastamoinenZenith z1 = zenith_at(above);
+            g.zenith_per_up_m = g.zenith.in_range && z1.in_range
+                                    ? (z1.dry_m + z1.wet_m) - (g.zenith.dry_m + g.zenith.wet_m)
+                                    : 0.0;
+          }
         }
         have_frame = true;
         p = point(c, x, g, los, epoch, nav, cfg);
@@ -282,7 +308,7 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
         continue;
       }
       iono = p.iono_m;
-      tropo = p.tropo_m;
+      tropo = p.tropo_m + p.tropo_per_up_m * p.up.dot(x - p.at_m);
       sin_el = p.sin_el;
     }
     u.iono_m = iono;
@@ -557,7 +583,7 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
       // linear one, -h.dx, to within |dx|^2 / range (1e-15 m): evaluating the range model
       // again there (a third of the solver's work) would give the same numbers. The rows'
       // geometry (pointing, mask, weights) stays as it is, as a new linearisation within a
-      // centimetre would have kept it.
+      // metre (kPointingReuse_m) would have kept it.
       for (Row &r : f.rows) r.residual_m -= row_dot(r.los, col_of_sys[cands[r.cand].sys_slot], dx);
       f.chi2 = 0;
       for (const Row &r : f.rows) f.chi2 += r.residual_m * r.residual_m / r.var_m2;
@@ -793,8 +819,8 @@ std::vector<Candidate> candidates(const ObsEpoch &epoch, const NavContext &nav,
     // clocks are kept within a millisecond of system time; a record whose polynomial gives
     // seconds (or overflows) describes no satellite.
     GpsTime t_tx = epoch.time - u.pseudorange_m / kSpeedOfLight_mps;
-    double ecc_rad;  // the orbit below starts Kepler's equation from it (1 ms and 1e-7 rad on)
-    const double dts_s = sat_clock_s(*eph, t_tx, &ecc_rad);
+    KeplerRoot root;  // the orbit below starts Kepler's equation from it (1 ms and 1e-7 rad on)
+    const double dts_s = sat_clock_s(*eph, t_tx, &root);
     if (!(std::fabs(dts_s) < 1.0)) {
       // NaN: the orbit's relativistic term already failed; else the polynomial itself.
       u.reject = std::isnan(dts_s) ? "ephemeris not evaluable" : "satellite clock not plausible";
@@ -803,7 +829,7 @@ std::vector<Candidate> candidates(const ObsEpoch &epoch, const NavContext &nav,
     }
     t_tx = t_tx - dts_s;
     SatState st;
-    if (!sat_state(*eph, t_tx, st, ecc_rad)) {
+    if (!sat_state(*eph, t_tx, st, &root)) {
       u.reject = "ephemeris not evaluable";
       sol.sats.push_back(u);
       continue;
