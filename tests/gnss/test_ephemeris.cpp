@@ -269,6 +269,41 @@ static void test_carried_kepler_root(void **) {
   assert_true(std::isnan(root.ecc_rad));
 }
 
+// The store keeps each record with its orbit terms (OrbitTerms: the semi-major axis, mean
+// motion, sqrt(1 - e^2), the perigee's and i0's sine and cosine), and the solver evaluates the
+// stored record through them; the inclination then moves from i0 by the sine/cosine
+// addition. The state must be the plain record's to rounding, for GPS and for BeiDou GEO
+// (C05), IGSO (C08) and MEO (C20), over the whole validity window. (The plain record's
+// evaluation derives the same terms on the fly: this checks that the stored ones are the
+// record's own, also after a healthy copy replaced an unhealthy one.)
+static void test_stored_terms_same_state(void **) {
+  for (const Ephemeris &e : {g17(), c05(), c08(), c20()}) {
+    EphemerisStore store;
+    // An unhealthy copy first (same toe and IODE, another perigee): the healthy copy that
+    // replaces it must bring its own terms.
+    Ephemeris sick = e;
+    sick.health = 1;
+    sick.omega_rad += 0.1;
+    assert_null(store.add(sick));
+    assert_null(store.add(e));
+    const StoredEphemeris *kept = store.select(e.sat, e.toe);
+    assert_non_null(kept);
+    for (double tk = -7200; tk <= 7200; tk += 600) {
+      const GpsTime t = e.toe + tk;
+      SatState a, b;
+      assert_true(sat_state(*kept, t, a));
+      assert_true(sat_state(e, t, b));
+      if (!((a.position_m - b.position_m).norm() < 1e-6))
+        fail_msg("%s tk %.0f: %.3g m", sat_name(e.sat).c_str(), tk,
+                 (a.position_m - b.position_m).norm());
+      assert_true((a.velocity_mps - b.velocity_mps).norm() < 1e-9);
+      assert_true(std::fabs(a.clock_s - b.clock_s) < 1e-17);
+      assert_true(std::fabs(a.clock_drift_sps - b.clock_drift_sps) < 1e-20);
+      assert_true(std::fabs(sat_clock_s(*kept, t) - sat_clock_s(e, t)) < 1e-17);
+    }
+  }
+}
+
 static void test_gps_against_rtklib_and_sp3(void **) {
   const Ephemeris e = g17();
   check_against_rtklib(e, {gpst(2020, 6, 25, 3, 14, 59.923993), 10975844.781, 20082800.943,
@@ -596,6 +631,7 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_kepler),
       cmocka_unit_test(test_carried_kepler_root),
+      cmocka_unit_test(test_stored_terms_same_state),
       cmocka_unit_test(test_gps_against_rtklib_and_sp3),
       cmocka_unit_test(test_bds_against_rtklib),
       cmocka_unit_test(test_bds_geo_sanity),

@@ -123,20 +123,38 @@ double kepler_eccentric_anomaly(double mean_anomaly_rad, double e, double guess_
   return solve_kepler(mean_anomaly_rad, e, start, s, c);
 }
 
+// Semi-major axis and corrected mean motion ([GPS] Table 20-IV); the perigee's and the
+// reference inclination's sine and cosine.
+OrbitTerms orbit_terms(const Ephemeris &eph) {
+  OrbitTerms o;
+  if (!usable(eph)) return o;
+  o.a_m = eph.sqrt_a_sqrtm * eph.sqrt_a_sqrtm;
+  o.n_radps = std::sqrt(constants(eph.sat.sys).mu / (o.a_m * o.a_m * o.a_m)) + eph.delta_n_radps;
+  o.sqrt_1me2 = std::sqrt(1.0 - eph.e * eph.e);
+  o.sin_omega = std::sin(eph.omega_rad);
+  o.cos_omega = std::cos(eph.omega_rad);
+  o.sin_i0 = std::sin(eph.i0_rad);
+  o.cos_i0 = std::cos(eph.i0_rad);
+  return o;
+}
+
+namespace {
+
 // Velocity is analytic: the time derivative of every step of Table 20-IV (with the GEO
 // rotation differentiated for BDS GEO). It costs a few multiplications, is exact for the
 // model (no step-size trade-off) and is checked against a central finite difference in
 // test_ephemeris.
-bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, const KeplerRoot *start) {
+bool sat_state_with(const Ephemeris &eph, const OrbitTerms &o, const GpsTime &t, SatState &out,
+                    const KeplerRoot *start) {
   if (!usable(eph)) return false;
   const SysConst k = constants(eph.sat.sys);
   const bool geo = is_bds_geo(eph.sat);
 
-  // Semi-major axis, corrected mean motion, mean anomaly. tk is a GPST difference: for BDS
-  // both t and toe are GPST, so the 14 s BDT offset cancels and tk equals the ICD's
-  // t - toe in BDT. Week crossovers are inherent in GpsTime differences.
-  const double a = eph.sqrt_a_sqrtm * eph.sqrt_a_sqrtm;
-  const double n = std::sqrt(k.mu / (a * a * a)) + eph.delta_n_radps;
+  // Mean anomaly. tk is a GPST difference: for BDS both t and toe are GPST, so the 14 s BDT
+  // offset cancels and tk equals the ICD's t - toe in BDT. Week crossovers are inherent in
+  // GpsTime differences.
+  const double a = o.a_m;
+  const double n = o.n_radps;
   const double tk = t - eph.toe;
   const double m = eph.m0_rad + n * tk;
   double sin_e, cos_e;
@@ -148,16 +166,17 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, const Kepl
   // The true anomaly only through its sine and cosine, which follow from E without an arc
   // tangent; phi = nu + omega by the addition formula. One sine and cosine of phi then serve
   // the harmonics (double angle) and u = phi + du (addition with the small correction du).
-  const double sq1me2 = std::sqrt(1.0 - eph.e * eph.e);
+  const double sq1me2 = o.sqrt_1me2;
   const double sin_nu = sq1me2 * sin_e / one_m_ecos, cos_nu = (cos_e - eph.e) / one_m_ecos;
-  const double sin_w = std::sin(eph.omega_rad), cos_w = std::cos(eph.omega_rad);
+  const double sin_w = o.sin_omega, cos_w = o.cos_omega;
   const double sp = sin_nu * cos_w + cos_nu * sin_w, cp = cos_nu * cos_w - sin_nu * sin_w;
   const double s2 = 2.0 * sp * cp, c2 = (cp - sp) * (cp + sp);
   const double du = eph.cus_rad * s2 + eph.cuc_rad * c2;
   const double dr = eph.crs_m * s2 + eph.crc_m * c2;
   const double di = eph.cis_rad * s2 + eph.cic_rad * c2;
   const double r = a * one_m_ecos + dr;
-  const double inc = eph.i0_rad + di + eph.idot_radps * tk;
+  // The inclination moves from i0 by the harmonic and its rate (1e-4 rad in 4 h at most).
+  const double inc_change = di + eph.idot_radps * tk;
 
   const double phi_dot = sq1me2 * e_dot / one_m_ecos;  // d(nu)/dt
   const double u_dot = phi_dot * (1.0 + 2.0 * (eph.cus_rad * c2 - eph.cuc_rad * s2));
@@ -180,7 +199,8 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, const Kepl
   const double omega_rate = geo ? eph.omega_dot_radps : eph.omega_dot_radps - k.omega_e;
   const double big_omega = eph.omega0_rad + omega_rate * tk - k.omega_e * eph.toe_sow_s;
   const double co = std::cos(big_omega), so = std::sin(big_omega);
-  const double ci = std::cos(inc), si = std::sin(inc);
+  double si, ci;
+  sincos_less(o.sin_i0, o.cos_i0, -inc_change, si, ci);
 
   const Eigen::Vector3d p(xp * co - yp * ci * so, xp * so + yp * ci * co, yp * si);
   const Eigen::Vector3d v(
@@ -219,22 +239,39 @@ bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, const Kepl
          std::isfinite(out.clock_s) && std::isfinite(out.clock_drift_sps);
 }
 
+double sat_clock_with(const Ephemeris &eph, const OrbitTerms &o, const GpsTime &t,
+                      KeplerRoot *root) {
+  if (root) *root = KeplerRoot{};
+  if (!usable(eph)) return eph.af0_s + eph.af1_sps * (t - eph.toc);
+  double sin_e, cos_e;
+  const double ecc =
+      solve_kepler(eph.m0_rad + o.n_radps * (t - eph.toe), eph.e, KeplerRoot{}, sin_e, cos_e);
+  if (root) *root = {ecc, sin_e, cos_e};
+  return clock_at(eph, t, sin_e, constants(eph.sat.sys).f);
+}
+
+}  // namespace
+
+bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out, const KeplerRoot *start) {
+  return sat_state_with(eph, orbit_terms(eph), t, out, start);
+}
+
+bool sat_state(const StoredEphemeris &eph, const GpsTime &t, SatState &out,
+               const KeplerRoot *start) {
+  return sat_state_with(eph, eph.terms, t, out, start);
+}
+
 // Includes the relativistic term, so it equals sat_state().clock_s at the same time (bit for
 // bit from the same start of Kepler's equation; from another start the roots agree to 1e-13
 // rad, 1e-20 s of clock): a caller that corrects the transmission time with this value and
 // then evaluates sat_state sees one consistent clock. Its root (with the root's sine and
 // cosine) is the orbit's starting point 1 ms later (spp's candidates).
 double sat_clock_s(const Ephemeris &eph, const GpsTime &t, KeplerRoot *root) {
-  if (root) *root = KeplerRoot{};
-  if (!usable(eph)) return eph.af0_s + eph.af1_sps * (t - eph.toc);
-  const SysConst k = constants(eph.sat.sys);
-  const double a = eph.sqrt_a_sqrtm * eph.sqrt_a_sqrtm;
-  const double n = std::sqrt(k.mu / (a * a * a)) + eph.delta_n_radps;
-  double sin_e, cos_e;
-  const double ecc =
-      solve_kepler(eph.m0_rad + n * (t - eph.toe), eph.e, KeplerRoot{}, sin_e, cos_e);
-  if (root) *root = {ecc, sin_e, cos_e};
-  return clock_at(eph, t, sin_e, k.f);
+  return sat_clock_with(eph, orbit_terms(eph), t, root);
+}
+
+double sat_clock_s(const StoredEphemeris &eph, const GpsTime &t, KeplerRoot *root) {
+  return sat_clock_with(eph, eph.terms, t, root);
 }
 
 // Sign convention: the value returned is SUBTRACTED from the satellite clock offset of
@@ -376,6 +413,17 @@ const char *ephemeris_problem(const Ephemeris &e) {
   return nullptr;
 }
 
+namespace {
+
+StoredEphemeris stored(const Ephemeris &eph) {
+  StoredEphemeris s;
+  static_cast<Ephemeris &>(s) = eph;
+  s.terms = orbit_terms(eph);
+  return s;
+}
+
+}  // namespace
+
 GpsTime known_from(const Ephemeris &eph, const GpsTime &start) {
   return std::isfinite(eph.ttr.tow_s) && start < eph.ttr ? eph.ttr : start;
 }
@@ -383,18 +431,18 @@ GpsTime known_from(const Ephemeris &eph, const GpsTime &start) {
 const char *EphemerisStore::add(const Ephemeris &eph) {
   if (const char *problem = ephemeris_problem(eph)) return problem;
   Records &r = by_sat_[eph.sat];
-  std::vector<Ephemeris> &v = r.by_toe;
+  std::vector<StoredEphemeris> &v = r.by_toe;
   auto it = std::lower_bound(v.begin(), v.end(), eph, toe_less);
   for (auto j = it; j != v.end() && j->toe == eph.toe; ++j) {
     if (j->iode != eph.iode) continue;
     GpsTime ttr = j->ttr;
     if (ttr_known(eph) && (!ttr_known(*j) || eph.ttr < j->ttr)) ttr = eph.ttr;
-    if (j->health != 0 && eph.health == 0) *j = eph;  // a healthy copy wins
+    if (j->health != 0 && eph.health == 0) *j = stored(eph);  // a healthy copy wins
     j->ttr = ttr;
     return nullptr;
   }
   auto pos = std::upper_bound(v.begin(), v.end(), eph, toe_less);
-  v.insert(pos, eph);
+  v.insert(pos, stored(eph));
   r.max_validity_s = std::max(r.max_validity_s, validity_s(eph));
   note_expiry(eph);
   if (have_now_ && v.size() > kMaxPerSatellite) {
@@ -423,7 +471,7 @@ void EphemerisStore::forget_before(const GpsTime &t) {
   if (have_expiry_ && t - first_expiry_ <= 0) return;  // NaN: sweep
   have_expiry_ = false;
   for (auto it = by_sat_.begin(); it != by_sat_.end();) {
-    std::vector<Ephemeris> &v = it->second.by_toe;
+    std::vector<StoredEphemeris> &v = it->second.by_toe;
     v.erase(std::remove_if(v.begin(), v.end(),
                            [&](const Ephemeris &e) { return t - e.toe > validity_s(e); }),
             v.end());
@@ -432,15 +480,15 @@ void EphemerisStore::forget_before(const GpsTime &t) {
   }
 }
 
-const Ephemeris *EphemerisStore::select(const SatId &sat, const GpsTime &t) const {
+const StoredEphemeris *EphemerisStore::select(const SatId &sat, const GpsTime &t) const {
   const auto found = by_sat_.find(sat);
   if (found == by_sat_.end()) return nullptr;
-  const std::vector<Ephemeris> &v = found->second.by_toe;
+  const std::vector<StoredEphemeris> &v = found->second.by_toe;
   const double cap = found->second.max_validity_s;
 
-  const Ephemeris *best = nullptr;
+  const StoredEphemeris *best = nullptr;
   double best_dt = 0;
-  auto consider = [&](const Ephemeris &e, double adt) {
+  auto consider = [&](const StoredEphemeris &e, double adt) {
     if (e.health != 0 || adt > validity_s(e)) return;
     if (!best || adt < best_dt - kTieTol_s ||
         (adt <= best_dt + kTieTol_s && better_tie(e, *best, t))) {

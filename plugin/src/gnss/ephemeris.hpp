@@ -29,11 +29,31 @@ struct KeplerRoot {
   double sin_e = 0, cos_e = 1;
 };
 
+/// What the orbit and clock derive from a record alone: computed once when the store takes
+/// the record instead of at every evaluation (two sine/cosine pairs and two square roots).
+struct OrbitTerms {
+  double a_m = 0;         ///< semi-major axis
+  double n_radps = 0;     ///< corrected mean motion
+  double sqrt_1me2 = 0;   ///< sqrt(1 - e^2)
+  double sin_omega = 0, cos_omega = 1;  ///< argument of perigee
+  double sin_i0 = 0, cos_i0 = 1;        ///< inclination at toe
+};
+/// The terms of a record sat_state can evaluate (its orbit an ellipse).
+OrbitTerms orbit_terms(const Ephemeris &eph);
+
+/// A record as the store keeps it: with its orbit terms, which sat_state and sat_clock_s
+/// then use (the overloads below) instead of deriving them again.
+struct StoredEphemeris : Ephemeris {
+  OrbitTerms terms;
+};
+
 /// Satellite position, velocity and clock at GPST t (signal transmission time).
 /// Returns false when the record cannot be evaluated (e.g. sqrt(A) = 0). start: a root near
 /// the answer (sat_clock_s's, a millisecond earlier) to start Kepler's equation from; none
 /// (or a NaN one) starts from the mean anomaly.
 bool sat_state(const Ephemeris &eph, const GpsTime &t, SatState &out,
+               const KeplerRoot *start = nullptr);
+bool sat_state(const StoredEphemeris &eph, const GpsTime &t, SatState &out,
                const KeplerRoot *start = nullptr);
 
 /// Eccentric anomaly E [rad] solving Kepler's equation E - e sin(E) = M to 1e-13 rad, from
@@ -43,6 +63,7 @@ double kepler_eccentric_anomaly(double mean_anomaly_rad, double e, double guess_
 /// Satellite clock offset only (cheap, used to correct the transmission time); the root of
 /// Kepler's equation it solved goes to *root when given (NaN for a record that has no orbit).
 double sat_clock_s(const Ephemeris &eph, const GpsTime &t, KeplerRoot *root = nullptr);
+double sat_clock_s(const StoredEphemeris &eph, const GpsTime &t, KeplerRoot *root = nullptr);
 
 /// Group delay [s] to subtract from the satellite clock for a code ("C1C", "C1", "P1",
 /// "C2I", "C2Q", "C2X", "C1I", "C7I", "C6I" ...): GPS L1 -> TGD, L2 -> gamma*TGD; BDS B1I any
@@ -77,7 +98,7 @@ class EphemerisStore {
   /// nullptr) and changes nothing.
   const char *add(const Ephemeris &eph);
   /// Best record for sat at t, or nullptr ("missing ephemeris" is normal life).
-  const Ephemeris *select(const SatId &sat, const GpsTime &t) const;
+  const StoredEphemeris *select(const SatId &sat, const GpsTime &t) const;
   size_t size() const;
 
   /// For a store that is asked in time order (the engine's): drops every record no epoch from
@@ -92,7 +113,7 @@ class EphemerisStore {
 
  private:
   struct Records {
-    std::vector<Ephemeris> by_toe;  ///< sorted by toe
+    std::vector<StoredEphemeris> by_toe;  ///< sorted by toe
     double max_validity_s = 0;      ///< of any record stored: bounds the scan in select()
   };
   std::map<SatId, Records> by_sat_;

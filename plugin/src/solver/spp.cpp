@@ -809,7 +809,7 @@ std::vector<Candidate> candidates(const ObsEpoch &epoch, const NavContext &nav,
       sol.sats.push_back(u);
       continue;
     }
-    const Ephemeris *eph = nav.ephemerides.select(so.sat, epoch.time);
+    const StoredEphemeris *eph = nav.ephemerides.select(so.sat, epoch.time);
     if (!eph) {
       u.reject = "no ephemeris";
       sol.sats.push_back(u);
