@@ -61,6 +61,35 @@ static void test_saastamoinen_zenith(void **) {
   assert_near(saastamoinen_m(Geodetic{0, 0, 20000.0}, 1.0), 0.0, 0.0);
 }
 
+// The zenith delays' height rate (what the solver carries a reused slant delay with) against
+// a central difference of the delays themselves: the standard atmosphere (pressure and
+// temperature falling with height), measured weather (only the model's small height term),
+// dry air, and a latitude; below 0 m the model holds the sea-level values (rate 0).
+static void test_saastamoinen_height_rate(void **) {
+  struct Case {
+    double lat_rad, h_m, p_pa, t_k, rh;
+  } cases[] = {{M_PI / 4, 0.5, kNaN, kNaN, 0.7},   {0.9, 200.0, kNaN, kNaN, 0.7},
+               {-0.3, 3000.0, kNaN, kNaN, 0.4},   {0.2, 8000.0, kNaN, kNaN, 0.0},
+               {0.7, 120.0, 99500.0, 281.0, 0.8}, {0.7, 120.0, kNaN, 281.0, 0.8}};
+  for (const Case &c : cases) {
+    const auto total = [&](double h) {
+      const SaastamoinenZenith z = saastamoinen_zenith(Geodetic{c.lat_rad, 0.3, h}, c.p_pa,
+                                                       c.t_k, c.rh);
+      return z.dry_m + z.wet_m;
+    };
+    const SaastamoinenZenith z = saastamoinen_zenith(Geodetic{c.lat_rad, 0.3, c.h_m}, c.p_pa,
+                                                     c.t_k, c.rh);
+    const double numeric = (total(c.h_m + 0.25) - total(c.h_m - 0.25)) / 0.5;
+    if (!(std::fabs(z.per_up_m - numeric) < 1e-9))
+      fail_msg("h %.1f m: %.6g m/m, numerically %.6g", c.h_m, z.per_up_m, numeric);
+  }
+  // The standard atmosphere at sea level: -3.2e-4 m of zenith delay per metre up (the dry
+  // part's pressure -2.7e-4, the wet part's cooling -0.5e-4).
+  const double sea = saastamoinen_zenith(Geodetic{M_PI / 4, 0, 0.5}).per_up_m;
+  assert_true(sea < -3.0e-4 && sea > -3.4e-4);
+  assert_true(saastamoinen_zenith(Geodetic{M_PI / 4, 0, -50.0}).per_up_m == 0.0);
+}
+
 static void test_sagnac_rotation(void **) {
   // A satellite at 26 600 km on the x axis, 0.07 s flight: the frame rotates by
   // omega*tau = 5.104e-6 rad, moving the position by -r*omega*tau along y (~135.8 m).
@@ -93,6 +122,7 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_klobuchar_night_floor), cmocka_unit_test(test_klobuchar_afternoon_peak),
       cmocka_unit_test(test_klobuchar_bds_floor),   cmocka_unit_test(test_saastamoinen_zenith),
+      cmocka_unit_test(test_saastamoinen_height_rate),
       cmocka_unit_test(test_sagnac_rotation),       cmocka_unit_test(test_frequencies),
       cmocka_unit_test(test_chi2_quantiles)};
   return cmocka_run_group_tests(tests, nullptr, nullptr);

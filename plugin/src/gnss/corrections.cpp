@@ -97,16 +97,34 @@ SaastamoinenZenith saastamoinen_zenith(const Geodetic &g, double pressure_pa,
   const double h = g.height_m;
   if (h < -100.0 || h > 1e4) return z;
   const double hgt = h < 0 ? 0.0 : h;
+  const double hgt_per_h = h < 0 ? 0.0 : 1.0;
   // Standard atmosphere (as in RTKLIB's tropmodel) unless surface meteorology is given.
-  double pres_hpa = 1013.25 * std::pow(1.0 - 2.2557e-5 * hgt, 5.2568);
+  const double base = 1.0 - 2.2557e-5 * hgt;
+  double pres_hpa = 1013.25 * std::pow(base, 5.2568);
+  double pres_rate = -5.2568 * 2.2557e-5 * pres_hpa / base * hgt_per_h;  // hPa/m
   double temp_k = 15.0 - 6.5e-3 * hgt + 273.16;
-  if (std::isfinite(pressure_pa)) pres_hpa = pressure_pa / 100.0;
-  if (std::isfinite(temperature_k)) temp_k = temperature_k;
+  double temp_rate = -6.5e-3 * hgt_per_h;  // K/m
+  if (std::isfinite(pressure_pa)) {
+    pres_hpa = pressure_pa / 100.0;
+    pres_rate = 0;
+  }
+  if (std::isfinite(temperature_k)) {
+    temp_k = temperature_k;
+    temp_rate = 0;
+  }
   const double e_hpa =
       6.108 * rel_humidity * std::exp((17.15 * temp_k - 4684.0) / (temp_k - 38.45));
+  // d/dT of the exponent: (17.15 (T - 38.45) - (17.15 T - 4684)) / (T - 38.45)^2.
+  const double e_rate = e_hpa * (4684.0 - 17.15 * 38.45) / ((temp_k - 38.45) * (temp_k - 38.45)) *
+                        temp_rate;
+  const double denom = 1.0 - 0.00266 * std::cos(2.0 * g.lat_rad) - 0.00028 * hgt / 1e3;
+  const double denom_rate = -0.00028 / 1e3 * hgt_per_h;
   z.in_range = true;
-  z.dry_m = 0.0022768 * pres_hpa / (1.0 - 0.00266 * std::cos(2.0 * g.lat_rad) - 0.00028 * hgt / 1e3);
+  z.dry_m = 0.0022768 * pres_hpa / denom;
   z.wet_m = 0.002277 * (1255.0 / temp_k + 0.05) * e_hpa;
+  z.per_up_m = 0.0022768 * (pres_rate * denom - pres_hpa * denom_rate) / (denom * denom) +
+               0.002277 * (-1255.0 / (temp_k * temp_k) * temp_rate * e_hpa +
+                           (1255.0 / temp_k + 0.05) * e_rate);
   return z;
 }
 

@@ -33,6 +33,10 @@ double saastamoinen_m(const Geodetic &g, double el_rad, double pressure_pa = kNa
 struct SaastamoinenZenith {
   bool in_range = false;  ///< station height within -100 m .. 10 km
   double dry_m = 0, wet_m = 0;
+  /// d(dry_m + wet_m)/d(height) [m/m], analytic: the standard atmosphere's pressure and
+  /// temperature fall with height (measured ones are the sensor's and do not); 0 below 0 m,
+  /// where the model holds the sea-level values.
+  double per_up_m = 0;
 };
 SaastamoinenZenith saastamoinen_zenith(const Geodetic &g, double pressure_pa = kNaN,
                                        double temperature_k = kNaN, double rel_humidity = 0.7);

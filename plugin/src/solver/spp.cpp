@@ -207,8 +207,7 @@ constexpr double kMinValidRadius_m = 6.0e6;  // below: the position is not yet n
 struct Geometry {
   bool have_position;
   EnuFrame frame;  // once per linearisation: every satellite's azimuth and elevation use it
-  SaastamoinenZenith zenith;  // and the troposphere's zenith delays at it
-  double zenith_per_up_m = 0;  // their sum's rate with height (a 1 m forward difference)
+  SaastamoinenZenith zenith;  // and the troposphere's zenith delays (and height rate) at it
 };
 
 // The pointing and atmosphere of line of sight los from the receiver at frame (below the
@@ -236,7 +235,7 @@ Pointing point(const Candidate &c, const Eigen::Vector3d &x, const Geometry &geo
     p.tropo_m = saastamoinen_slant_m(geometry.zenith, p.el_rad);
     if (p.tropo_m != 0) {
       p.up = frame.rotation.row(2).transpose();
-      p.tropo_per_up_m = geometry.zenith_per_up_m / p.sin_el;
+      p.tropo_per_up_m = geometry.zenith.per_up_m / p.sin_el;
     }
   }
   return p;
@@ -280,20 +279,12 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
         if (!have_frame) {
           g.frame = enu_frame(x);
           if (cfg.tropo == TropoModel::Saastamoinen) {
-            const auto zenith_at = [&](const Geodetic &geo) {
-              return met ? saastamoinen_zenith(geo, met->pressure_pa, met->temperature_k,
-                                               std::isfinite(met->humidity_pct)
-                                                   ? met->humidity_pct / 100.0
-                                                   : 0.7)
-                         : saastamoinen_zenith(geo);
-            };
-            g.zenith = zenith_at(g.frame.geo);
-            Geodetic above = g.frame.geo;
-            above.height_m += 1.0;
-            const SaastamoinenZenith z1 = zenith_at(above);
-            g.zenith_per_up_m = g.zenith.in_range && z1.in_range
-                                    ? (z1.dry_m + z1.wet_m) - (g.zenith.dry_m + g.zenith.wet_m)
-                                    : 0.0;
+            g.zenith = met ? saastamoinen_zenith(g.frame.geo, met->pressure_pa,
+                                                 met->temperature_k,
+                                                 std::isfinite(met->humidity_pct)
+                                                     ? met->humidity_pct / 100.0
+                                                     : 0.7)
+                           : saastamoinen_zenith(g.frame.geo);
           }
         }
         have_frame = true;
