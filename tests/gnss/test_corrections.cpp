@@ -68,17 +68,17 @@ static void test_saastamoinen_zenith(void **) {
 static void test_saastamoinen_height_rate(void **) {
   struct Case {
     double lat_rad, h_m, p_pa, t_k, rh;
-  } cases[] = {{M_PI / 4, 0.5, kNaN, kNaN, 0.7},   {0.9, 200.0, kNaN, kNaN, 0.7},
+  } cases[] = {{M_PI / 4, 0.5, kNaN, kNaN, 0.7},  {0.9, 200.0, kNaN, kNaN, 0.7},
                {-0.3, 3000.0, kNaN, kNaN, 0.4},   {0.2, 8000.0, kNaN, kNaN, 0.0},
                {0.7, 120.0, 99500.0, 281.0, 0.8}, {0.7, 120.0, kNaN, 281.0, 0.8}};
   for (const Case &c : cases) {
     const auto total = [&](double h) {
-      const SaastamoinenZenith z = saastamoinen_zenith(Geodetic{c.lat_rad, 0.3, h}, c.p_pa,
-                                                       c.t_k, c.rh);
+      const SaastamoinenZenith z =
+          saastamoinen_zenith(Geodetic{c.lat_rad, 0.3, h}, c.p_pa, c.t_k, c.rh);
       return z.dry_m + z.wet_m;
     };
-    const SaastamoinenZenith z = saastamoinen_zenith(Geodetic{c.lat_rad, 0.3, c.h_m}, c.p_pa,
-                                                     c.t_k, c.rh);
+    const SaastamoinenZenith z =
+        saastamoinen_zenith(Geodetic{c.lat_rad, 0.3, c.h_m}, c.p_pa, c.t_k, c.rh);
     const double numeric = (total(c.h_m + 0.25) - total(c.h_m - 0.25)) / 0.5;
     if (!(std::fabs(z.per_up_m - numeric) < 1e-9))
       fail_msg("h %.1f m: %.6g m/m, numerically %.6g", c.h_m, z.per_up_m, numeric);
@@ -119,11 +119,13 @@ static void test_chi2_quantiles(void **) {
 }
 
 int main() {
-  const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_klobuchar_night_floor), cmocka_unit_test(test_klobuchar_afternoon_peak),
-      cmocka_unit_test(test_klobuchar_bds_floor),   cmocka_unit_test(test_saastamoinen_zenith),
-      cmocka_unit_test(test_saastamoinen_height_rate),
-      cmocka_unit_test(test_sagnac_rotation),       cmocka_unit_test(test_frequencies),
-      cmocka_unit_test(test_chi2_quantiles)};
+  const struct CMUnitTest tests[] = {cmocka_unit_test(test_klobuchar_night_floor),
+                                     cmocka_unit_test(test_klobuchar_afternoon_peak),
+                                     cmocka_unit_test(test_klobuchar_bds_floor),
+                                     cmocka_unit_test(test_saastamoinen_zenith),
+                                     cmocka_unit_test(test_saastamoinen_height_rate),
+                                     cmocka_unit_test(test_sagnac_rotation),
+                                     cmocka_unit_test(test_frequencies),
+                                     cmocka_unit_test(test_chi2_quantiles)};
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -111,16 +111,14 @@ static void test_pointing_reuse_is_invisible(void **) {
   assert_int_equal(static_cast<int>(cold.mode), static_cast<int>(SolutionMode::Full));
   // The models move the fix by metres: a reuse that kept the seed's models would show.
   assert_true((cold.position_m - kTruth).norm() > 1.0);
-  const double bound_m =
-      2e-5 * std::sqrt(static_cast<double>(cold.n_sats)) * cold.dop.gdop * 3.0;
+  const double bound_m = 2e-5 * std::sqrt(static_cast<double>(cold.n_sats)) * cold.dop.gdop * 3.0;
   const Eigen::Vector3d dir = Eigen::Vector3d(0.3, -0.8, 0.5).normalized();
   for (double offset_m : {0.9, 40.0}) {
     const Solution s = solve_spp(sc.epoch, sc.nav, sc.cfg, cold.position_m + offset_m * dir);
     assert_int_equal(static_cast<int>(s.mode), static_cast<int>(SolutionMode::Full));
     const double d = (s.position_m - cold.position_m).norm();
     if (!(d <= bound_m))
-      fail_msg("seed %.1f m away: %.3g m from the cold start (bound %.3g m)", offset_m, d,
-               bound_m);
+      fail_msg("seed %.1f m away: %.3g m from the cold start (bound %.3g m)", offset_m, d, bound_m);
   }
 }
 
@@ -273,8 +271,10 @@ static void test_detectable_lambda_three_dof(void **) {
 
 int main() {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_recovers_truth),         cmocka_unit_test(test_excludes_single_fault),
-      cmocka_unit_test(test_too_few_and_bad_values), cmocka_unit_test(test_two_systems_isb),
+      cmocka_unit_test(test_recovers_truth),
+      cmocka_unit_test(test_excludes_single_fault),
+      cmocka_unit_test(test_too_few_and_bad_values),
+      cmocka_unit_test(test_two_systems_isb),
       cmocka_unit_test(test_engine_order_and_seed),
       cmocka_unit_test(test_pointing_reuse_is_invisible),
       cmocka_unit_test(test_non_finite_satellite_is_dropped),

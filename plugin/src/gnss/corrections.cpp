@@ -115,8 +115,8 @@ SaastamoinenZenith saastamoinen_zenith(const Geodetic &g, double pressure_pa,
   const double e_hpa =
       6.108 * rel_humidity * std::exp((17.15 * temp_k - 4684.0) / (temp_k - 38.45));
   // d/dT of the exponent: (17.15 (T - 38.45) - (17.15 T - 4684)) / (T - 38.45)^2.
-  const double e_rate = e_hpa * (4684.0 - 17.15 * 38.45) / ((temp_k - 38.45) * (temp_k - 38.45)) *
-                        temp_rate;
+  const double e_rate =
+      e_hpa * (4684.0 - 17.15 * 38.45) / ((temp_k - 38.45) * (temp_k - 38.45)) * temp_rate;
   const double denom = 1.0 - 0.00266 * std::cos(2.0 * g.lat_rad) - 0.00028 * hgt / 1e3;
   const double denom_rate = -0.00028 / 1e3 * hgt_per_h;
   z.in_range = true;

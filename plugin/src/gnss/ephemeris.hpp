@@ -32,9 +32,9 @@ struct KeplerRoot {
 /// What the orbit and clock derive from a record alone: computed once when the store takes
 /// the record instead of at every evaluation (two sine/cosine pairs and two square roots).
 struct OrbitTerms {
-  double a_m = 0;         ///< semi-major axis
-  double n_radps = 0;     ///< corrected mean motion
-  double sqrt_1me2 = 0;   ///< sqrt(1 - e^2)
+  double a_m = 0;                       ///< semi-major axis
+  double n_radps = 0;                   ///< corrected mean motion
+  double sqrt_1me2 = 0;                 ///< sqrt(1 - e^2)
   double sin_omega = 0, cos_omega = 1;  ///< argument of perigee
   double sin_i0 = 0, cos_i0 = 1;        ///< inclination at toe
 };

@@ -279,11 +279,9 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
         if (!have_frame) {
           g.frame = enu_frame(x);
           if (cfg.tropo == TropoModel::Saastamoinen) {
-            g.zenith = met ? saastamoinen_zenith(g.frame.geo, met->pressure_pa,
-                                                 met->temperature_k,
-                                                 std::isfinite(met->humidity_pct)
-                                                     ? met->humidity_pct / 100.0
-                                                     : 0.7)
+            g.zenith = met ? saastamoinen_zenith(
+                                 g.frame.geo, met->pressure_pa, met->temperature_k,
+                                 std::isfinite(met->humidity_pct) ? met->humidity_pct / 100.0 : 0.7)
                            : saastamoinen_zenith(g.frame.geo);
           }
         }
