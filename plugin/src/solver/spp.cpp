@@ -81,7 +81,7 @@ double gamma_q(double a, double x) {
 // were computed they are reused: at most 2e-5 m per satellite, 1/25000 of the smallest range
 // sigma the weights assign (0.5 m), so with n satellites the fix moves by at most
 // sqrt(n)/25000 of its own sigma whatever its DOP (measured on the shared days: within the
-// CSV's 0.1 mm at PDOP 2, 0.4 mm at a BeiDou pair's PDOP 1300). An epoch seeded from the
+// CSV's 0.1 mm at PDOP 2, 0.5 mm at a BeiDou pair's PDOP 1300). An epoch seeded from the
 // previous fix moves less than a metre in its first step (carrier-smoothed ranges: on the USNO
 // day this halved the pointing work of a FULL epoch), and every later iteration, the final
 // residuals, the report and the exclusion trials are closer still; there the solver otherwise
