@@ -169,7 +169,7 @@ bool simulate(const SimOptions &o, SimOutput &out, std::string &err,
         p.mp_code.step(dt, p.rng);
         p.mp_phase.step(dt, p.rng);
       }
-      const apvt::Ephemeris *rec = nav.ephemerides.select(sat, t);
+      const apvt::StoredEphemeris *rec = nav.ephemerides.select(sat, t);
       if (!rec) {
         p.tracking = false;
         continue;

@@ -64,7 +64,7 @@ OrbitCheckResult compare_broadcast_to_sp3(const EphemerisStore &nav, const Sp3 &
     for (const SatId &sat : sats) {
       Sp3State ref;
       if (!sp3.interpolate(sat, t, ref)) continue;
-      const Ephemeris *eph = nav.select(sat, t);
+      const StoredEphemeris *eph = nav.select(sat, t);
       SatState bc;
       if (!eph || !sat_state(*eph, t, bc)) {
         ++res.no_ephemeris;

@@ -194,7 +194,7 @@ void Scenario::choose(ScenarioWindow &w, const ObsEpoch &epoch, const NavContext
     bool ok = true;
     for (int k = 0; k < n_samples && ok; ++k) {
       const GpsTime t = w.block_start + spec_.blocked_s * k / (n_samples - 1);
-      const Ephemeris *eph = nav.ephemerides.select(so.sat, t);
+      const StoredEphemeris *eph = nav.ephemerides.select(so.sat, t);
       SatState st;
       if (!eph || !sat_state(*eph, t, st)) {
         ok = false;

@@ -416,10 +416,7 @@ const char *ephemeris_problem(const Ephemeris &e) {
 namespace {
 
 StoredEphemeris stored(const Ephemeris &eph) {
-  StoredEphemeris s;
-  static_cast<Ephemeris &>(s) = eph;
-  s.terms = orbit_terms(eph);
-  return s;
+  return {eph, orbit_terms(eph)};
 }
 
 }  // namespace
