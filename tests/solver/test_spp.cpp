@@ -122,6 +122,42 @@ static void test_pointing_reuse_is_invisible(void **) {
   }
 }
 
+// Within the pointing's metre the solver carries its rows along a step instead of
+// linearising again. Carried and relinearised fits must agree to the second-order terms the
+// carrying leaves out (|dx|^2 / (2 x range) per row, 2e-8 m for a 0.9 m step): leaving out
+// the troposphere's height rate (up to 3e-3 m per metre along a low slant) or the Earth's turn
+// with the range (6.5e-6 m per metre) shows far above that.
+static void test_carried_rows_match_relinearisation(void **) {
+  Scenario sc = make(false);
+  sc.cfg.iono = IonoModel::Klobuchar;
+  sc.cfg.tropo = TropoModel::Saastamoinen;
+  sc.nav.gps_iono.alpha = {1.2e-8, 1.5e-8, -6.0e-8, -1.2e-7};
+  sc.nav.gps_iono.beta = {1.0e5, 1.2e5, -6.6e4, -5.2e5};
+  sc.nav.gps_iono.valid = true;
+  const Solution cold = solve_spp(sc.epoch, sc.nav, sc.cfg, Eigen::Vector3d::Zero());
+  for (const Eigen::Vector3d &dir :
+       {Eigen::Vector3d(0.3, -0.8, 0.5), Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, 0, 0)}) {
+    const Eigen::Vector3d seed = cold.position_m + 0.9 * dir.normalized();
+    const Solution carried = solve_spp(sc.epoch, sc.nav, sc.cfg, seed);
+    always_relinearise = true;
+    const Solution fresh = solve_spp(sc.epoch, sc.nav, sc.cfg, seed);
+    always_relinearise = false;
+    assert_int_equal(carried.iterations, fresh.iterations);
+    assert_int_equal(carried.n_sats, fresh.n_sats);
+    const double d = (carried.position_m - fresh.position_m).norm();
+    if (!(d < 1e-7)) fail_msg("carried fit %.3g m from the relinearised one", d);
+    assert_near(carried.clock_bias_m, fresh.clock_bias_m, 1e-7);
+    // chi2 moves by 2 sum v dv / var: sqrt(chi2 n) x 2e-7 m / sigma (metres) at most.
+    assert_near(carried.chi2, fresh.chi2, 1e-6);
+    assert_near(carried.dop.gdop, fresh.dop.gdop, 1e-9);
+    assert_near(carried.hpl_m, fresh.hpl_m, 1e-7);
+    for (size_t i = 0; i < fresh.sats.size(); ++i) {
+      assert_near(carried.sats[i].residual_m, fresh.sats[i].residual_m, 1e-7);
+      assert_near(carried.sats[i].tropo_m, fresh.sats[i].tropo_m, 1e-7);
+    }
+  }
+}
+
 // The epoch's ephemerides with one satellite's record changed: finite fields (the store takes
 // them) whose orbit nonetheless evaluates to NaN or infinity.
 static NavContext nav_with(const Scenario &sc, size_t index, void (*poison)(Ephemeris &)) {
@@ -277,6 +313,7 @@ int main() {
       cmocka_unit_test(test_two_systems_isb),
       cmocka_unit_test(test_engine_order_and_seed),
       cmocka_unit_test(test_pointing_reuse_is_invisible),
+      cmocka_unit_test(test_carried_rows_match_relinearisation),
       cmocka_unit_test(test_non_finite_satellite_is_dropped),
       cmocka_unit_test(test_engine_seeds_from_trusted_only),
       cmocka_unit_test(test_mirror_prior_radius),

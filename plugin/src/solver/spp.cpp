@@ -115,6 +115,12 @@ struct Row {
   double residual_m;
   double var_m2;
   double noise_var_m2;  // the receiver's part of var_m2 (noise, multipath)
+  // d(predicted range)/dx of the whole model as linearised (pointing held): the line of sight,
+  // the Earth's turn over the flight time growing with the range, the troposphere's height
+  // rate. The normal equations use -los (the fix they converge to is defined by it); a
+  // residual carried along a step needs every first-order term.
+  Eigen::Vector3d grad;
+  double range_m;
 };
 
 // P(chi'^2(dof, lambda) <= x): the noncentral chi-square as a Poisson mixture of central ones,
@@ -245,6 +251,12 @@ Pointing point(const Candidate &c, const Eigen::Vector3d &x, const Geometry &geo
 // report of the chosen fit is redone only when a later trial has overwritten it.
 thread_local uint64_t linearisation_count = 0;
 
+}  // namespace
+
+thread_local bool always_relinearise = false;
+
+namespace {
+
 // One linearisation at x: residuals, line-of-sight vectors and variances of every candidate
 // that passes the elevation mask (the mask needs a position, so the first iterations from the
 // Earth's centre use every candidate, as any cold-start solver must).
@@ -266,6 +278,11 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
     Eigen::Vector3d s = rotate_earth(c.sat_pos_m, range / kSpeedOfLight_mps);
     range = (s - x).norm();
     const Eigen::Vector3d los = (s - x) / range;
+    // The flight time tau = |sat - x| / c turns the satellite by we tau: d(range)/dx is
+    // -los (1 + los . ds/dtau / c), ds/dtau = we (s_y, -s_x, 0): 6.5e-6 m per metre.
+    const double sagnac_rate =
+        kEarthRotation_radps * (los.x() * s.y() - los.y() * s.x()) / kSpeedOfLight_mps;
+    Eigen::Vector3d grad = -(1.0 + sagnac_rate) * los;
     // A finite state can still give a range that overflows: no geometry, no row.
     if (!std::isfinite(range) || !los.allFinite()) {
       u.reject = "satellite geometry not finite";
@@ -298,6 +315,7 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
       }
       iono = p.iono_m;
       tropo = p.tropo_m + p.tropo_per_up_m * p.up.dot(x - p.at_m);
+      grad += p.tropo_per_up_m * p.up;
       sin_el = p.sin_el;
     }
     u.iono_m = iono;
@@ -318,7 +336,7 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
       u.reject = "range model not finite";
       continue;
     }
-    rows.push_back({k, los, v, var, noise});
+    rows.push_back({k, los, v, var, noise, grad, range});
   }
   return rows;
 }
@@ -356,7 +374,6 @@ struct Fit {
   uint64_t final_linearisation = 0;  // linearisation_count after the converged fit's last one
   int dof() const { return static_cast<int>(rows.size()) + n_aid_rows - n_unknowns; }
 };
-
 
 }  // namespace
 
@@ -475,6 +492,43 @@ Dops dops_of_rows(size_t n_rows, const Los &los_enu, const Slot &slot_of, bool c
   return d;
 }
 
+// Whether a linearisation at x would reuse the pointing of every candidate it looks at: then
+// it would change nothing but the ranges, and the rows can be carried there instead.
+bool pointing_holds(const std::vector<Candidate> &cands, const std::vector<bool> &excluded,
+                    const Eigen::Vector3d &x) {
+  if (!(x.norm() > kMinValidRadius_m)) return false;
+  for (size_t k = 0; k < cands.size(); ++k) {
+    if (excluded[k]) continue;
+    const Pointing &p = cands[k].pointing;
+    if (!(p.set && (x - p.at_m).squaredNorm() < kPointingReuse_m * kPointingReuse_m)) return false;
+  }
+  return true;
+}
+
+// The rows (and the report's troposphere) after the step dx, to first order: residuals by
+// the model's gradient, lines of sight by their turn -(I - los los') dx / range (which weak
+// geometries amplify: a 2-satellite fix's DOPs would show 5e-8 rad). Within the pointing's
+// metre, what a new linearisation would compute differs from this by second-order terms,
+// |dx|^2 / (2 x range) < 2.5e-8 m and (|dx| / range)^2: the step that follows is the same, and
+// the solver skips its most expensive part (ranges with the Earth's turn, the variance model)
+// on every iteration but the first of an epoch seeded from its last fix.
+void carry(std::vector<Row> &rows, const std::vector<Candidate> &cands, const int col_of_sys[2],
+           const Step &dx, Solution &sol) {
+  const Eigen::Vector3d d = dx.head<3>();
+  for (Row &r : rows) {
+    const Candidate &c = cands[r.cand];
+    const int col = col_of_sys[c.sys_slot];
+    r.residual_m -= r.grad.dot(d) + (col >= 0 ? dx(col) : 0.0);
+    const double along = r.los.dot(d);
+    const Eigen::Vector3d turn = -(d - along * r.los) / r.range_m;
+    r.los += turn;
+    r.grad -= turn;
+    r.range_m -= along;
+    const Pointing &p = c.pointing;
+    sol.sats[c.use_index].tropo_m += p.tropo_per_up_m * p.up.dot(dx.head<3>());
+  }
+}
+
 // Iterated weighted least squares. Columns: x, y, z, then one clock per system present
 // among the satellite rows. Aided modes add pseudo-observations: the predicted clock of each
 // used system, and the barometric height, each weighted by its predicted uncertainty, so
@@ -496,9 +550,11 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
   const auto finish = [&] {
     if (good && !chol_small(good_N, nullptr, nullptr, &f.cov, kMinPivotRatio)) f.cov.resize(0, 0);
   };
+  bool carried = false;  // f.rows already describe f.x: carried along the last step
   for (int it = 0; it < cfg.max_iterations; ++it) {
     f.iterations = it + 1;
-    f.rows = linearise(cands, excluded, f.x, f.clock_m, epoch, nav, cfg, met, sol);
+    if (!carried) f.rows = linearise(cands, excluded, f.x, f.clock_m, epoch, nav, cfg, met, sol);
+    carried = false;
     f.sys_used[0] = f.sys_used[1] = false;
     for (const Row &r : f.rows) f.sys_used[cands[r.cand].sys_slot] = true;
     int col_of_sys[2] = {-1, -1};
@@ -581,6 +637,10 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
       f.final_linearisation = linearisation_count;
       finish();
       return f;
+    }
+    if (!always_relinearise && pointing_holds(cands, excluded, f.x)) {
+      carry(f.rows, cands, col_of_sys, dx, sol);
+      carried = true;
     }
   }
   finish();

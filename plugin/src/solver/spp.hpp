@@ -178,6 +178,10 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
                    const Eigen::Vector3d &seed, const MetSample *met = nullptr,
                    const AidingInput *aid = nullptr);
 
+/// Tests only: linearise the model again at every step, where the solver would carry the
+/// rows along a step inside the pointing's reuse radius (to compare both on one thread).
+extern thread_local bool always_relinearise;
+
 /// One satellite's code measurement linearised at a position, with the snapshot's own model,
 /// for estimators that keep state across epochs (solver/filter).
 struct RangeRow {
