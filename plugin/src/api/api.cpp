@@ -271,7 +271,8 @@ apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *
     out->flags = s.flags;
     for (int i = 0; i < 3; ++i) out->ecef_m[i] = s.position_m[i];
     if (s.position_m.allFinite()) {
-      const apvt::Geodetic g = apvt::geodetic_from_ecef(s.position_m);
+      // The solve's last conversion was the fix's own frame: enu_frame returns it remembered.
+      const apvt::Geodetic g = apvt::enu_frame(s.position_m).geo;
       out->lat_deg = g.lat_rad * 180.0 / M_PI;
       out->lon_deg = g.lon_rad * 180.0 / M_PI;
       out->height_m = g.height_m;

@@ -1,7 +1,6 @@
 #include "gnss/corrections.hpp"
 
 #include <cmath>
-#include <cstring>
 
 namespace apvt {
 
@@ -10,7 +9,7 @@ constexpr double kSemicircle = M_PI;
 }  // namespace
 
 double code_frequency_hz(Sys sys, const char *code) {
-  if (!code || std::strlen(code) < 2) return 0.0;
+  if (!code || !code[0] || !code[1]) return 0.0;  // the band is the second character
   const char band = code[1];
   if (sys == Sys::GPS || sys == Sys::QZS) {
     if (band == '1') return kFreqGpsL1_hz;
