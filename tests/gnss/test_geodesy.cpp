@@ -71,6 +71,32 @@ static void test_frame_equals_old_formula(void **) {
   }
 }
 
+// The look angles' sines and cosines (from the line of sight's ENU components) are those of
+// the angles azimuth_elevation gives, in every quadrant, at the zenith and below the horizon.
+static void test_look_angles_match_angles(void **) {
+  const EnuFrame f = enu_frame(kPoints[0]);
+  const Eigen::Vector3d e = f.rotation.row(0), n = f.rotation.row(1), u = f.rotation.row(2);
+  for (double az_deg = -170; az_deg < 360; az_deg += 37)
+    for (double el_deg : {-10.0, 0.0, 5.0, 45.0, 89.9, 90.0}) {
+      const double az = az_deg * M_PI / 180, el = el_deg * M_PI / 180;
+      const Eigen::Vector3d los =
+          2.5e7 * (std::cos(el) * (std::sin(az) * e + std::cos(az) * n) + std::sin(el) * u);
+      double az0, el0;
+      azimuth_elevation(f, los, az0, el0);
+      const LookAngles a = look_angles(f, los);
+      assert_true(a.az_rad == az0 && a.el_rad == el0);
+      assert_near(a.sin_el, std::sin(el0), 1e-15);
+      assert_near(a.sin_az, std::sin(az0), 1e-9);
+      assert_near(a.cos_az, std::cos(az0), 1e-9);
+      const LookAngles b = look_angles(az0, el0);
+      assert_true(b.sin_az == std::sin(az0) && b.cos_az == std::cos(az0) &&
+                  b.sin_el == std::sin(el0));
+    }
+  // Exactly at the zenith (no horizontal component at all) the azimuth is atan2(0, 0) = 0.
+  const LookAngles z = look_angles(EnuFrame{}, Eigen::Vector3d(0, 0, 3));
+  assert_true(z.az_rad == 0 && z.sin_az == 0 && z.cos_az == 1 && z.sin_el == 1);
+}
+
 static void test_no_allocation_per_call(void **) {
   const Eigen::Vector3d p = kPoints[0];
   const Geodetic g = geodetic_from_ecef(p);
@@ -95,6 +121,7 @@ static void test_no_allocation_per_call(void **) {
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_frame_equals_old_formula),
+      cmocka_unit_test(test_look_angles_match_angles),
       cmocka_unit_test(test_no_allocation_per_call),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -39,15 +39,21 @@ double seconds_of_day(double t_s) {
 
 double klobuchar_gps_m(const KlobucharParams &p, const Geodetic &g, double az, double el,
                        double tow_s) {
+  return klobuchar_gps_m(p, g, look_angles(az, el), tow_s);
+}
+
+double klobuchar_gps_m(const KlobucharParams &p, const Geodetic &g, const LookAngles &look,
+                       double tow_s) {
+  const double el = look.el_rad;
   if (!p.valid || el <= 0) return 0.0;
   // All angles of the ICD algorithm are in semicircles.
   const double phi_u = g.lat_rad / kSemicircle, lam_u = g.lon_rad / kSemicircle;
   const double e = el / kSemicircle;
   const double psi = 0.0137 / (e + 0.11) - 0.022;  // Earth-centred angle
-  double phi_i = phi_u + psi * std::cos(az);
+  double phi_i = phi_u + psi * look.cos_az;
   if (phi_i > 0.416) phi_i = 0.416;
   if (phi_i < -0.416) phi_i = -0.416;
-  const double lam_i = lam_u + psi * std::sin(az) / std::cos(phi_i * kSemicircle);
+  const double lam_i = lam_u + psi * look.sin_az / std::cos(phi_i * kSemicircle);
   const double phi_m = phi_i + 0.064 * std::cos((lam_i - 1.617) * kSemicircle);
   const double t = seconds_of_day(4.32e4 * lam_i + tow_s);
   const double d = 0.53 - e;
@@ -68,13 +74,19 @@ double klobuchar_gps_m(const KlobucharParams &p, const Geodetic &g, double az, d
 
 double klobuchar_bds_m(const KlobucharParams &p, const Geodetic &g, double az, double el,
                        double bdt_sow_s) {
+  return klobuchar_bds_m(p, g, look_angles(az, el), bdt_sow_s);
+}
+
+double klobuchar_bds_m(const KlobucharParams &p, const Geodetic &g, const LookAngles &look,
+                       double bdt_sow_s) {
+  const double el = look.el_rad;
   if (!p.valid || el <= 0) return 0.0;
   constexpr double kR_m = 6378e3, kH_m = 375e3;
   const double k = kR_m / (kR_m + kH_m) * std::cos(el);
   const double psi = M_PI / 2 - el - std::asin(k);
   const double phi_m = std::asin(std::sin(g.lat_rad) * std::cos(psi) +
-                                 std::cos(g.lat_rad) * std::sin(psi) * std::cos(az));
-  const double lam_m = g.lon_rad + std::asin(std::sin(psi) * std::sin(az) / std::cos(phi_m));
+                                 std::cos(g.lat_rad) * std::sin(psi) * look.cos_az);
+  const double lam_m = g.lon_rad + std::asin(std::sin(psi) * look.sin_az / std::cos(phi_m));
   const double t = seconds_of_day(bdt_sow_s + lam_m * 43200.0 / M_PI);
   const double phi_sc = std::fabs(phi_m / kSemicircle);  // ICD polynomial in |phi_M| semicircles
   double a2 = 0, a4 = 0;

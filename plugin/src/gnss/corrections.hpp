@@ -13,11 +13,15 @@ double code_frequency_hz(Sys sys, const char *code);
 /// GPS Klobuchar model (IS-GPS-200 20.3.3.5.2.5): slant L1 delay [m] for a receiver at g
 /// looking at (az, el), at GPS seconds of week tow_s. Scale to another frequency f by
 /// (f_L1/f)^2. Returns 0 when the parameters are not valid.
+double klobuchar_gps_m(const KlobucharParams &p, const Geodetic &g, const LookAngles &look,
+                       double tow_s);
 double klobuchar_gps_m(const KlobucharParams &p, const Geodetic &g, double az_rad, double el_rad,
                        double tow_s);
 
 /// BeiDou Klobuchar variant (BDS-SIS-ICD B1I 3.0, 5.2.4.7): geographic latitude of the pierce
 /// point at 375 km, BDT seconds of day, 5 ns night-time floor. Slant B1I delay [m].
+double klobuchar_bds_m(const KlobucharParams &p, const Geodetic &g, const LookAngles &look,
+                       double bdt_sow_s);
 double klobuchar_bds_m(const KlobucharParams &p, const Geodetic &g, double az_rad, double el_rad,
                        double bdt_sow_s);
 

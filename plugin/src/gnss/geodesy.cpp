@@ -89,4 +89,21 @@ void azimuth_elevation(const EnuFrame &f, const Eigen::Vector3d &los, double &az
   az_el_of_enu(f.rotation * los.normalized(), az, el);
 }
 
+LookAngles look_angles(const EnuFrame &f, const Eigen::Vector3d &los) {
+  const Eigen::Vector3d enu = f.rotation * los.normalized();
+  LookAngles a;
+  az_el_of_enu(enu, a.az_rad, a.el_rad);
+  a.sin_el = std::max(-1.0, std::min(1.0, enu.z()));
+  const double horizontal = std::hypot(enu.x(), enu.y());
+  if (horizontal > 0) {  // at the zenith the azimuth is atan2(0, 0) = 0
+    a.sin_az = enu.x() / horizontal;
+    a.cos_az = enu.y() / horizontal;
+  }
+  return a;
+}
+
+LookAngles look_angles(double az_rad, double el_rad) {
+  return {az_rad, el_rad, std::sin(az_rad), std::cos(az_rad), std::sin(el_rad)};
+}
+
 }  // namespace apvt

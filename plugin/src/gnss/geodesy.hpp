@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 
 namespace apvt {
 
@@ -35,5 +36,15 @@ void azimuth_elevation(const Geodetic &g, const Eigen::Vector3d &los_ecef, doubl
 /// The same in a frame already computed (the solver's per-satellite loop).
 void azimuth_elevation(const EnuFrame &f, const Eigen::Vector3d &los_ecef, double &az_rad,
                        double &el_rad);
+
+/// Azimuth and elevation with their sines and cosines as the line of sight's ENU components
+/// give them (the ionosphere models and the variance model need those, not the angles).
+struct LookAngles {
+  double az_rad = 0, el_rad = M_PI / 2;
+  double sin_az = 0, cos_az = 1, sin_el = 1;
+};
+LookAngles look_angles(const EnuFrame &f, const Eigen::Vector3d &los_ecef);
+/// From the angles alone (callers that have no line of sight).
+LookAngles look_angles(double az_rad, double el_rad);
 
 }  // namespace apvt

@@ -223,18 +223,19 @@ Pointing point(const Candidate &c, const Eigen::Vector3d &x, const Geometry &geo
                const SppConfig &cfg) {
   const EnuFrame &frame = geometry.frame;
   Pointing p{true, x, 0, M_PI / 2, 0, 0};
-  azimuth_elevation(frame, los, p.az_rad, p.el_rad);
-  p.sin_el = std::sin(p.el_rad);
+  const LookAngles look = look_angles(frame, los);
+  p.az_rad = look.az_rad;
+  p.el_rad = look.el_rad;
+  p.sin_el = look.sin_el;
   if (!(p.el_rad >= cfg.elevation_mask_rad)) return p;
   if (cfg.iono == IonoModel::Klobuchar) {
     if (c.sys_slot == 1 && nav.bds_iono.valid) {
       const GpsTime bdt = epoch.time + kBdtMinusGpst_s;
       const double r = kFreqBdsB1I_hz / c.freq_hz;
-      p.iono_m = klobuchar_bds_m(nav.bds_iono, frame.geo, p.az_rad, p.el_rad, bdt.tow_s) * r * r;
+      p.iono_m = klobuchar_bds_m(nav.bds_iono, frame.geo, look, bdt.tow_s) * r * r;
     } else {
       const double r = kFreqGpsL1_hz / c.freq_hz;
-      p.iono_m =
-          klobuchar_gps_m(nav.gps_iono, frame.geo, p.az_rad, p.el_rad, epoch.time.tow_s) * r * r;
+      p.iono_m = klobuchar_gps_m(nav.gps_iono, frame.geo, look, epoch.time.tow_s) * r * r;
     }
   }
   if (cfg.tropo == TropoModel::Saastamoinen) {
