@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "gnss/corrections.hpp"
 
@@ -16,8 +15,8 @@ void CarrierSmoother::apply(ObsEpoch &epoch, const SignalSelection &signals) {
     double code_m = kNaN;
     const char *code = select_code(so, signals, code_m);
     if (!code) continue;
-    std::array<char, 4> code_name{0, 0, 0, 0};  // the state's key
-    std::strncpy(code_name.data(), code, code_name.size() - 1);
+    std::array<char, 4> code_name{0, 0, 0, 0};  // the state's key: up to three characters
+    for (size_t i = 0; i < 3 && code[i]; ++i) code_name[i] = code[i];
     const char carrier[4] = {'L', code_name[1], code_name[2], 0};
     ObsValue *code_value = nullptr;
     const ObsValue *carrier_value = nullptr;
@@ -49,10 +48,10 @@ void CarrierSmoother::apply(ObsEpoch &epoch, const SignalSelection &signals) {
       const double predicted_m = st.smoothed_m + (carrier_m - st.carrier_m) + 2.0 * iono_change_m;
       restart = (carrier_value->lli & 1u) != 0 || !(dt_s > 0) || dt_s > cfg_.max_gap_s ||
                 !(std::fabs(code_m - predicted_m) <= cfg_.max_jump_m) ||
-                slipped_.count(so.sat) != 0;
+                (!slipped_.empty() && slipped_.count(so.sat) != 0);
       if (restart) ++restarts_;
     }
-    slipped_.erase(so.sat);
+    if (!slipped_.empty()) slipped_.erase(so.sat);
     if (restart) {
       state_[key] = State{epoch.time, carrier_m, code_m, 1};
       continue;  // the raw code stands for the first epoch of an arc

@@ -39,8 +39,9 @@ bool solve_rows(const std::vector<DopplerRow> &rows, const std::vector<bool> &sk
   Eigen::Vector4d b = Eigen::Vector4d::Zero();
   for (size_t i = 0; i < rows.size(); ++i)
     if (!skip[i]) {
-      N += rows[i].h * rows[i].h.transpose() / rows[i].var;
-      b += rows[i].h * rows[i].y / rows[i].var;
+      const Eigen::Vector4d wh = rows[i].h / rows[i].var;
+      N.noalias() += wh * rows[i].h.transpose();
+      b += wh * rows[i].y;
     }
   // Singular as FullPivLU would call it: pivots spanning more than 4 x epsilon.
   if (!spd_solve<4>(N, 4 * std::numeric_limits<double>::epsilon(), &b, &x, &cov)) return false;
@@ -101,12 +102,19 @@ VelocityFix solve_velocity(const ObsEpoch &epoch, const Solution &sol, const Spp
   const Eigen::Vector3d r = sol.position_m;
   std::vector<DopplerRow> rows;
   rows.reserve(sol.sats.size() + 2);
+  // The solver reports the epoch's satellites in the epoch's order (those of systems not
+  // solved for left out): searching on from the last one found, one pass finds them all.
+  const size_t n_obs = epoch.sats.size();
+  size_t next = 0;
   for (const SatUse &u : sol.sats) {
     if (!u.used || !std::isfinite(u.pseudorange_m)) continue;
-    const SatObs *so = nullptr;
-    for (const SatObs &o : epoch.sats)
-      if (o.sat == u.sat) so = &o;
-    if (!so) continue;
+    size_t k = next;
+    while (k < n_obs && !(epoch.sats[k].sat == u.sat)) ++k;
+    if (k == n_obs)  // a report in another order: from the start
+      for (k = 0; k < n_obs && !(epoch.sats[k].sat == u.sat);) ++k;
+    if (k == n_obs) continue;
+    next = k + 1;
+    const SatObs *so = &epoch.sats[k];
     RangeRate rr;
     if (!range_rate_row(*so, u, r, cfg, rr)) continue;
     DopplerRow row;
