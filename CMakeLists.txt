@@ -19,6 +19,8 @@ add_compile_options(-Wall -Wextra)
 # -O2, for the same compile time (spp.cpp, filter.cpp measured), and the same output (no
 # -ffast-math: IEEE arithmetic either way). The sanitizer build's -O1 below still wins.
 add_compile_options($<$<CONFIG:RelWithDebInfo>:-O3>)
+# Nothing reads errno after a math function: without it, sqrt is one instruction and not a
+# call guarded for negative input (IEEE results are the same).
 add_compile_options(-fno-math-errno)
 # CI builds with -Werror (.ci/run): a new warning fails the build there.
 option(APVT_WERROR "treat compiler warnings as errors" OFF)

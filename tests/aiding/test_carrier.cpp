@@ -239,6 +239,7 @@ void make_epoch(const Sky &s, int k, const Eigen::Vector3d &rx, double clock_m,
     e.sats.push_back(so);
     SatUse u;
     u.sat = so.sat;
+    u.code = {'C', '1', 'C', 0};  // the signal the solver selected
     u.used = true;
     u.sat_position_m = pos[i];
     u.sat_clock_m = sat_clock;
@@ -249,7 +250,6 @@ void make_epoch(const Sky &s, int k, const Eigen::Vector3d &rx, double clock_m,
 }
 
 void test_displacement_recovers_motion(void **) {
-  const SppConfig cfg = gps_only();
   const Eigen::Vector3d move(0.31, -0.22, 0.57);
   for (double position_error_m : {0.0, 3.0}) {
     const Sky s = sky(7);
@@ -259,9 +259,9 @@ void test_displacement_recovers_motion(void **) {
     Eigen::Vector3d delta;
     const Eigen::Vector3d err = position_error_m * Eigen::Vector3d(0.3, 0.5, 0.81).normalized();
     make_epoch(s, 0, kRx, 50.0, kRx + err, e, sol);
-    assert_false(d.update(e, sol.position_m, sol.sats, cfg, delta));  // nothing to difference with yet
+    assert_false(d.update(e, sol.position_m, sol.sats, delta));  // nothing to difference with yet
     make_epoch(s, 1, kRx + move, 53.0, kRx + move + err, e, sol);
-    assert_true(d.update(e, sol.position_m, sol.sats, cfg, delta));
+    assert_true(d.update(e, sol.position_m, sol.sats, delta));
     std::printf("displacement error with %.0f m position error: %.2e m\n", position_error_m,
                 (delta - move).norm());
     // Exact geometry: the linearisation only (|move|^2 / range). With the SPP's metres of
@@ -277,17 +277,16 @@ void test_displacement_recovers_motion(void **) {
 bool two_epochs(CarrierDisplacement &d, const Sky &s, const Eigen::Vector3d &move,
                 Eigen::Vector3d &delta, int slip_sat = -1, std::vector<SatId> *slipped = nullptr,
                 int lli_between = 0, bool power_failure_between = false) {
-  const SppConfig cfg = gps_only();
   ObsEpoch e;
   Solution sol;
   make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
-  d.update(e, sol.position_m, sol.sats, cfg, delta);
+  d.update(e, sol.position_m, sol.sats, delta);
   ObsEpoch between = e;
   for (int i = 0; i < lli_between; ++i) between.sats[i].values[1].lli = 1;
   if (power_failure_between) between.flag = 1;
   d.note(between);
   make_epoch(s, 1, kRx + move, 0.0, kRx + move, e, sol, slip_sat);
-  return d.update(e, sol.position_m, sol.sats, cfg, delta, slipped);
+  return d.update(e, sol.position_m, sol.sats, delta, slipped);
 }
 
 void test_displacement_slip_and_limits(void **) {
@@ -328,14 +327,13 @@ void test_displacement_slip_and_limits(void **) {
   {
     // Loss of lock flagged at the second epoch itself on three of seven: refused.
     CarrierDisplacement d;
-    const SppConfig cfg = gps_only();
     ObsEpoch e;
     Solution sol;
     make_epoch(s, 0, kRx, 0.0, kRx, e, sol);
-    d.update(e, sol.position_m, sol.sats, cfg, delta);
+    d.update(e, sol.position_m, sol.sats, delta);
     make_epoch(s, 1, kRx + move, 0.0, kRx + move, e, sol);
     for (int i = 0; i < 3; ++i) e.sats[i].values[1].lli = 1;
-    assert_false(d.update(e, sol.position_m, sol.sats, cfg, delta));
+    assert_false(d.update(e, sol.position_m, sol.sats, delta));
   }
 }
 

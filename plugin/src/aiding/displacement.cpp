@@ -37,34 +37,38 @@ void CarrierDisplacement::note(const ObsEpoch &epoch) {
 }
 
 bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &rx_position_m,
-                                 const std::vector<SatUse> &sats, const SignalSelection &signals,
-                                 Eigen::Vector3d &delta_m, std::vector<SatId> *slipped) {
+                                 const std::vector<SatUse> &sats, Eigen::Vector3d &delta_m,
+                                 std::vector<SatId> *slipped) {
   Sats &now = now_;
   now.clear();
+  // The solver's report lists the epoch's satellites in its order, each with the signal it
+  // selected there: searching on from the last one found, one pass finds them all.
+  const size_t n_obs = epoch.sats.size();
+  size_t next = 0;
   for (const SatUse &u : sats) {
     if (!u.used || !std::isfinite(u.sat_clock_m)) continue;
-    for (const SatObs &so : epoch.sats) {
-      if (!(so.sat == u.sat)) continue;
-      double code_m = 0;
-      const char *code = select_code(so, signals, code_m);
-      if (!code) break;
-      const char carrier[4] = {'L', code[1], code[2], 0};
-      const double f_hz = code_frequency_hz(so.sat.sys, carrier);
-      for (const ObsValue &v : so.values) {
-        // A loss-of-lock mark means the carrier cannot be differenced with the last epoch.
-        if (!has_code(v, carrier) || !std::isfinite(v.value) || v.value == 0.0 ||
-            (v.lli & 1u) || f_hz <= 0)
-          continue;
-        const Sat sat{v.value * kSpeedOfLight_mps / f_hz, u.sat_position_m, u.sat_clock_m, u.iono_m,
-                      u.tropo_m};
-        auto same = std::find_if(now.begin(), now.end(),
-                                 [&](const std::pair<SatId, Sat> &e) { return e.first == u.sat; });
-        if (same != now.end())
-          same->second = sat;  // the last value of a repeated code, as before
-        else
-          now.push_back({u.sat, sat});
-      }
-      break;
+    size_t k = next;
+    while (k < n_obs && !(epoch.sats[k].sat == u.sat)) ++k;
+    if (k == n_obs)  // a report in another order: from the start
+      for (k = 0; k < n_obs && !(epoch.sats[k].sat == u.sat);) ++k;
+    if (k == n_obs || !u.code[0]) continue;
+    next = k + 1;
+    const SatObs &so = epoch.sats[k];
+    const char carrier[4] = {'L', u.code[1], u.code[2], 0};
+    const double f_hz = code_frequency_hz(so.sat.sys, carrier);
+    for (const ObsValue &v : so.values) {
+      // A loss-of-lock mark means the carrier cannot be differenced with the last epoch.
+      if (!has_code(v, carrier) || !std::isfinite(v.value) || v.value == 0.0 || (v.lli & 1u) ||
+          f_hz <= 0)
+        continue;
+      const Sat sat{v.value * kSpeedOfLight_mps / f_hz, u.sat_position_m, u.sat_clock_m, u.iono_m,
+                    u.tropo_m};
+      auto same = std::find_if(now.begin(), now.end(),
+                               [&](const std::pair<SatId, Sat> &e) { return e.first == u.sat; });
+      if (same != now.end())
+        same->second = sat;  // the last value of a repeated code, as before
+      else
+        now.push_back({u.sat, sat});
     }
   }
   std::sort(now.begin(), now.end(),

@@ -27,13 +27,13 @@ class CarrierDisplacement {
  public:
   explicit CarrierDisplacement(const DisplacementConfig &cfg = DisplacementConfig()) : cfg_(cfg) {}
   /// Feeds one epoch with the receiver position solved for it and the solver's range model
-  /// of each satellite (satellite positions, clocks and corrections). Returns true and the
-  /// receiver displacement [m, ECEF] since the previous fed epoch when enough satellites kept
+  /// of each satellite (its signal, satellite position, clock and corrections). Returns true and
+  /// the receiver displacement [m, ECEF] since the previous fed epoch when enough satellites kept
   /// lock on both; false breaks the chain. slipped (may be null) receives the satellites
   /// excluded as slips.
   bool update(const ObsEpoch &epoch, const Eigen::Vector3d &rx_position_m,
-              const std::vector<SatUse> &sats, const SignalSelection &signals,
-              Eigen::Vector3d &delta_m, std::vector<SatId> *slipped = nullptr);
+              const std::vector<SatUse> &sats, Eigen::Vector3d &delta_m,
+              std::vector<SatId> *slipped = nullptr);
   /// Every epoch, fed or not: a loss of lock flagged in between, or a power failure (RINEX
   /// epoch flag 1), must break the differences that would span it.
   void note(const ObsEpoch &epoch);

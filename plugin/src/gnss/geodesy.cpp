@@ -94,7 +94,8 @@ LookAngles look_angles(const EnuFrame &f, const Eigen::Vector3d &los) {
   LookAngles a;
   az_el_of_enu(enu, a.az_rad, a.el_rad);
   a.sin_el = std::max(-1.0, std::min(1.0, enu.z()));
-  const double horizontal = std::hypot(enu.x(), enu.y());
+  // A unit vector's components: no overflow for hypot to guard against.
+  const double horizontal = std::sqrt(enu.x() * enu.x() + enu.y() * enu.y());
   if (horizontal > 0) {  // at the zenith the azimuth is atan2(0, 0) = 0
     a.sin_az = enu.x() / horizontal;
     a.cos_az = enu.y() / horizontal;

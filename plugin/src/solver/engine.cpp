@@ -304,7 +304,7 @@ SolveStatus Engine::solve(const ObsEpoch &epoch, Solution &sol) {
     Eigen::Vector3d delta_m;
     std::vector<SatId> slipped;
     if (((cfg_.aiding && cfg_.baro_drift_window_s > 0) || smoother_.enabled()) &&
-        displacement_.update(*input, sol.position_m, sol.sats, cfg_.spp, delta_m, &slipped))
+        displacement_.update(*input, sol.position_m, sol.sats, delta_m, &slipped))
       stationary = delta_m.norm() <= kStillStep_m + kStillSpeed_mps * (sol.time - last_trusted_);
     // A slip too small for the smoother's code test, caught by the carrier differences.
     for (const SatId &s : slipped) smoother_.restart(s);
