@@ -261,6 +261,21 @@ static void test_carried_kepler_root(void **) {
     assert_true(std::fabs(warm.clock_s - cold.clock_s) < 1e-15);
     assert_true(std::fabs(warm.clock_s - sat_clock_s(e, t - dts_s)) < 1e-15);
   }
+  // The root's sine and cosine follow Newton's steps by rotation (series below 0.05 rad):
+  // still those of the root, for eccentricities whose steps go through the series, straddle
+  // its limit and leave it.
+  for (double ecc : {0.0, 0.02, 0.049, 0.07, 0.3, 0.8}) {
+    Ephemeris o = e;
+    o.e = ecc;
+    for (double tk = -7200; tk <= 7200; tk += 330) {
+      KeplerRoot root;
+      sat_clock_s(o, e.toe + tk, &root);
+      if (!(std::fabs(root.sin_e - std::sin(root.ecc_rad)) < 1e-15 &&
+            std::fabs(root.cos_e - std::cos(root.ecc_rad)) < 1e-15))
+        fail_msg("e = %g: sin %.3g, cos %.3g off", ecc, root.sin_e - std::sin(root.ecc_rad),
+                 root.cos_e - std::cos(root.ecc_rad));
+    }
+  }
   // A record with no orbit leaves no root to start from.
   Ephemeris bad = e;
   bad.sqrt_a_sqrtm = 0;

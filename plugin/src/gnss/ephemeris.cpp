@@ -73,17 +73,24 @@ double clock_at(const Ephemeris &eph, const GpsTime &t, double sin_ecc, double f
 
 namespace {
 
-// sin and cos of x - d from s = sin x, c = cos x: the series of d to the fourth order,
-// exact in double below 1e-3 rad; larger steps take sin d and cos d themselves.
+// sin and cos of x - d from s = sin x, c = cos x. Up to 0.05 rad by the series of d, sine
+// to d^7 and cosine to d^8: the first terms left out are below 6e-18 (d^9 / 9!), under
+// rounding; larger steps take sin d and cos d themselves. Each application adds about an ulp
+// to s and c; the few a Kepler solve chains stay near 1e-16 (3e-9 m along a GPS orbit).
+constexpr double kRotateSeries_rad = 0.05;
 void sincos_less(double s, double c, double d, double &sin_out, double &cos_out) {
   double cd, sd;
-  if (std::fabs(d) > 1e-3) {
+  if (std::fabs(d) > kRotateSeries_rad) {
     cd = std::cos(d);
     sd = std::sin(d);
   } else {
+    // Horner in d^2 with the factorials' reciprocals (multiplications: a division by a
+    // constant stays a division, and these chain).
+    constexpr double k2 = 1.0 / 2, k4 = 1.0 / 24, k6 = 1.0 / 720, k8 = 1.0 / 40320;
+    constexpr double k3 = 1.0 / 6, k5 = 1.0 / 120, k7 = 1.0 / 5040;
     const double d2 = d * d;
-    cd = 1.0 - d2 / 2.0 + d2 * d2 / 24.0;
-    sd = d * (1.0 - d2 / 6.0 + d2 * d2 / 120.0);
+    cd = 1.0 - d2 * (k2 - d2 * (k4 - d2 * (k6 - d2 * k8)));
+    sd = d * (1.0 - d2 * (k3 - d2 * (k5 - d2 * k7)));
   }
   sin_out = s * cd - c * sd;
   cos_out = c * cd + s * sd;
@@ -92,9 +99,10 @@ void sincos_less(double s, double c, double d, double &sin_out, double &cos_out)
 // [GPS] Table 20-IV, "Kepler's equation of eccentric anomaly (may be solved by iteration)":
 // Newton's method from E = M (or a nearby start) converges quadratically for the small
 // eccentricities of navigation orbits (3-5 steps from M); the iteration cap only guards
-// absurd input. Also gives sin E and cos E at the root: the last iteration's sine and
-// cosine, carried over its (tiny) final step. A start with its sine and cosine known skips
-// their evaluation: from a root a millisecond away the first step is the last.
+// absurd input. Also gives sin E and cos E at the root. The sine and cosine follow each
+// step by the rotation above (a navigation orbit's first step from M is at most e < 0.05),
+// so a cold start evaluates them once, at M, and a start with them known not at all: from a
+// root a millisecond away the first step is the last.
 double solve_kepler(double mean_anomaly_rad, double e, const KeplerRoot &start, double &sin_e,
                     double &cos_e) {
   const bool known = std::isfinite(start.ecc_rad);
@@ -106,8 +114,7 @@ double solve_kepler(double mean_anomaly_rad, double e, const KeplerRoot &start, 
     // Newton's error after a step of d is at most e d^2 / (2 (1 - e)) (|f''| <= e,
     // f' >= 1 - e): once that is below the tolerance the next evaluation would only confirm it.
     if (std::fabs(d) < kKeplerTol_rad || e * d * d < (1.0 - e) * kKeplerTol_rad) break;
-    s = std::sin(ecc);
-    c = std::cos(ecc);
+    sincos_less(s, c, d, s, c);
     d = 0;
   }
   sincos_less(s, c, d, sin_e, cos_e);
