@@ -92,6 +92,18 @@ static void test_engine_order_and_seed(void **) {
   assert_true(s.iterations < cold_iterations);
 }
 
+// The synthetic sky with the broadcast ionosphere and the standard troposphere on (the
+// pseudoranges stay model-free: the models then move the fix by metres).
+static Scenario with_models() {
+  Scenario sc = make(false);
+  sc.cfg.iono = IonoModel::Klobuchar;
+  sc.cfg.tropo = TropoModel::Saastamoinen;
+  sc.nav.gps_iono.alpha = {1.2e-8, 1.5e-8, -6.0e-8, -1.2e-7};
+  sc.nav.gps_iono.beta = {1.0e5, 1.2e5, -6.6e4, -5.2e5};
+  sc.nav.gps_iono.valid = true;
+  return sc;
+}
+
 // The pointing and atmosphere are reused within kPointingReuse_m (1 m) of where they were
 // computed, the troposphere's height dependence carried to first order. With the models on
 // (standard atmosphere: 3e-4 m of zenith delay per metre of height), fixes seeded 0.9 m away
@@ -100,12 +112,7 @@ static void test_engine_order_and_seed(void **) {
 // within 2e-5 m x sqrt(n) x GDOP, times 3 for the elevation weights' spread. Reusing the
 // slant delay as it was, without its height rate, moves the 0.9 m seed's fix by 0.8 mm.
 static void test_pointing_reuse_is_invisible(void **) {
-  Scenario sc = make(false);
-  sc.cfg.iono = IonoModel::Klobuchar;
-  sc.cfg.tropo = TropoModel::Saastamoinen;
-  sc.nav.gps_iono.alpha = {1.2e-8, 1.5e-8, -6.0e-8, -1.2e-7};
-  sc.nav.gps_iono.beta = {1.0e5, 1.2e5, -6.6e4, -5.2e5};
-  sc.nav.gps_iono.valid = true;
+  const Scenario sc = with_models();
   const Solution cold = solve_spp(sc.epoch, sc.nav, sc.cfg, Eigen::Vector3d::Zero());
   // FULL and converged; not valid: the broadcast ionosphere's sigma puts the HPL above 40 m.
   assert_int_equal(static_cast<int>(cold.mode), static_cast<int>(SolutionMode::Full));
@@ -128,12 +135,7 @@ static void test_pointing_reuse_is_invisible(void **) {
 // the troposphere's height rate (up to 3e-3 m per metre along a low slant) or the Earth's turn
 // with the range (6.5e-6 m per metre) shows far above that.
 static void test_carried_rows_match_relinearisation(void **) {
-  Scenario sc = make(false);
-  sc.cfg.iono = IonoModel::Klobuchar;
-  sc.cfg.tropo = TropoModel::Saastamoinen;
-  sc.nav.gps_iono.alpha = {1.2e-8, 1.5e-8, -6.0e-8, -1.2e-7};
-  sc.nav.gps_iono.beta = {1.0e5, 1.2e5, -6.6e4, -5.2e5};
-  sc.nav.gps_iono.valid = true;
+  const Scenario sc = with_models();
   const Solution cold = solve_spp(sc.epoch, sc.nav, sc.cfg, Eigen::Vector3d::Zero());
   for (const Eigen::Vector3d &dir :
        {Eigen::Vector3d(0.3, -0.8, 0.5), Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, 0, 0)}) {

@@ -506,7 +506,8 @@ bool pointing_holds(const std::vector<Candidate> &cands, const std::vector<bool>
   return true;
 }
 
-// The rows (and the report's troposphere) after the step dx, to first order: residuals by
+// The rows (and the report's troposphere; its satellite positions keep the Earth's turn of the
+// first flight time, within 7e-6 m a metre) after the step dx, to first order: residuals by
 // the model's gradient, lines of sight by their turn -(I - los los') dx / range (which weak
 // geometries amplify: a 2-satellite fix's DOPs would show 5e-8 rad). Within the pointing's
 // metre, what a new linearisation would compute differs from this by second-order terms,
@@ -526,7 +527,7 @@ void carry(std::vector<Row> &rows, const std::vector<Candidate> &cands, const in
     r.grad -= turn;
     r.range_m -= along;
     const Pointing &p = c.pointing;
-    sol.sats[c.use_index].tropo_m += p.tropo_per_up_m * p.up.dot(dx.head<3>());
+    sol.sats[c.use_index].tropo_m += p.tropo_per_up_m * p.up.dot(d);
   }
 }
 
