@@ -698,6 +698,26 @@ static void test_obs_keep_systems(void **) {
   assert_int_equal(d2.entries.size(), 0);
 }
 
+// The epoch's satellites asked for in its order (a report that skips some), out of order, and
+// one the epoch does not have: each finds its own entry, the same satellite twice in the
+// epoch included (the first asked for gets the first).
+static void test_sat_obs_cursor(void **) {
+  ObsEpoch ep;
+  for (int prn : {3, 7, 9, 7, 12}) {
+    SatObs so;
+    so.sat = {Sys::GPS, prn};
+    ep.sats.push_back(so);
+  }
+  SatObsCursor in_order(ep);
+  assert_ptr_equal(in_order.find({Sys::GPS, 3}), &ep.sats[0]);
+  assert_ptr_equal(in_order.find({Sys::GPS, 7}), &ep.sats[1]);
+  assert_ptr_equal(in_order.find({Sys::GPS, 7}), &ep.sats[3]);
+  assert_ptr_equal(in_order.find({Sys::GPS, 12}), &ep.sats[4]);
+  assert_ptr_equal(in_order.find({Sys::GPS, 9}), &ep.sats[2]);  // behind the last: from the start
+  assert_null(in_order.find({Sys::BDS, 9}));
+  assert_ptr_equal(in_order.find({Sys::GPS, 12}), &ep.sats[4]);  // a miss moves nothing
+}
+
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_line_reader_long_lines_and_crlf),
@@ -718,6 +738,7 @@ int main() {
       cmocka_unit_test(test_obs_values_exact),
       cmocka_unit_test(test_f14_3_matches_general_reader),
       cmocka_unit_test(test_obs_keep_systems),
+      cmocka_unit_test(test_sat_obs_cursor),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -42,21 +42,15 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &r
   Sats &now = now_;
   now.clear();
   // The solver's report lists the epoch's satellites in its order, each with the signal it
-  // selected there: searching on from the last one found, one pass finds them all.
-  const size_t n_obs = epoch.sats.size();
-  size_t next = 0;
+  // selected there.
+  SatObsCursor observations(epoch);
   for (const SatUse &u : sats) {
     if (!u.used || !std::isfinite(u.sat_clock_m)) continue;
-    size_t k = next;
-    while (k < n_obs && !(epoch.sats[k].sat == u.sat)) ++k;
-    if (k == n_obs)  // a report in another order: from the start
-      for (k = 0; k < n_obs && !(epoch.sats[k].sat == u.sat);) ++k;
-    if (k == n_obs || !u.code[0]) continue;
-    next = k + 1;
-    const SatObs &so = epoch.sats[k];
+    const SatObs *so = observations.find(u.sat);
+    if (!so || !u.code[0]) continue;
     const char carrier[4] = {'L', u.code[1], u.code[2], 0};
-    const double f_hz = code_frequency_hz(so.sat.sys, carrier);
-    for (const ObsValue &v : so.values) {
+    const double f_hz = code_frequency_hz(so->sat.sys, carrier);
+    for (const ObsValue &v : so->values) {
       // A loss-of-lock mark means the carrier cannot be differenced with the last epoch.
       if (!has_code(v, carrier) || !std::isfinite(v.value) || v.value == 0.0 || (v.lli & 1u) ||
           f_hz <= 0)

@@ -246,6 +246,7 @@ apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *
     if (st == APVT_ERR_OUT_OF_ORDER) return st;
     e->last_used.clear();
     e->last_info.clear();
+    apvt::SatObsCursor obs(ep);  // one entry per satellite (merged above), in the report's order
     for (const apvt::SatUse &u : s.sats) {
       if (u.used) e->last_used.push_back(u.sat);
       apvt_sat_info i;
@@ -258,8 +259,8 @@ apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *
       i.residual_m = u.used ? u.residual_m : apvt::kNaN;
       i.cn0_dbhz = apvt::kNaN;
       const char cn0_code[4] = {'S', u.code[1], u.code[2], 0};
-      for (const apvt::SatObs &so : ep.sats)
-        if (so.sat == u.sat && u.code[0]) i.cn0_dbhz = so.get(cn0_code);
+      const apvt::SatObs *so = obs.find(u.sat);
+      if (so && u.code[0]) i.cn0_dbhz = so->get(cn0_code);
       e->last_info.push_back(i);
     }
     std::memset(out, 0, sizeof *out);

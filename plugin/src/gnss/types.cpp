@@ -47,4 +47,15 @@ double SatObs::get(const char *code) const {
   return kNaN;
 }
 
+const SatObs *SatObsCursor::find(const SatId &sat) {
+  const std::vector<SatObs> &v = epoch_.sats;
+  size_t k = next_;
+  while (k < v.size() && !(v[k].sat == sat)) ++k;
+  if (k == v.size())
+    for (k = 0; k < v.size() && !(v[k].sat == sat);) ++k;
+  if (k == v.size()) return nullptr;
+  next_ = k + 1;
+  return &v[k];
+}
+
 }  // namespace apvt

@@ -99,6 +99,20 @@ struct ObsEpoch {
   std::vector<SatObs> sats;
 };
 
+/// Finds satellites' observations in an epoch, asked for in the epoch's order as a solver's
+/// report lists them: each search goes on from the last one found, so a whole report costs
+/// one pass over the epoch (a satellite asked for out of order is searched from the start).
+class SatObsCursor {
+ public:
+  explicit SatObsCursor(const ObsEpoch &epoch) : epoch_(epoch) {}
+  /// The satellite's observations, or nullptr when the epoch has none.
+  const SatObs *find(const SatId &sat);
+
+ private:
+  const ObsEpoch &epoch_;
+  size_t next_ = 0;
+};
+
 /// One meteorological sample. SI units: the RINEX hPa / degC are converted when read.
 struct MetSample {
   GpsTime time;

@@ -102,19 +102,11 @@ VelocityFix solve_velocity(const ObsEpoch &epoch, const Solution &sol, const Spp
   const Eigen::Vector3d r = sol.position_m;
   std::vector<DopplerRow> rows;
   rows.reserve(sol.sats.size() + 2);
-  // The solver reports the epoch's satellites in the epoch's order (those of systems not
-  // solved for left out): searching on from the last one found, one pass finds them all.
-  const size_t n_obs = epoch.sats.size();
-  size_t next = 0;
+  SatObsCursor obs(epoch);  // the report lists the epoch's satellites in its order
   for (const SatUse &u : sol.sats) {
     if (!u.used || !std::isfinite(u.pseudorange_m)) continue;
-    size_t k = next;
-    while (k < n_obs && !(epoch.sats[k].sat == u.sat)) ++k;
-    if (k == n_obs)  // a report in another order: from the start
-      for (k = 0; k < n_obs && !(epoch.sats[k].sat == u.sat);) ++k;
-    if (k == n_obs) continue;
-    next = k + 1;
-    const SatObs *so = &epoch.sats[k];
+    const SatObs *so = obs.find(u.sat);
+    if (!so) continue;
     RangeRate rr;
     if (!range_rate_row(*so, u, r, cfg, rr)) continue;
     DopplerRow row;
