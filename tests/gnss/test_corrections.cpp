@@ -59,6 +59,13 @@ static void test_saastamoinen_zenith(void **) {
   assert_near(saastamoinen_m(g, M_PI / 6), 2.0 * total, 1e-9);
   // Outside the model's height range: no correction rather than nonsense.
   assert_near(saastamoinen_m(Geodetic{0, 0, 20000.0}, 1.0), 0.0, 0.0);
+  // The split form maps by the elevation's sine (the solver has it from the line of sight):
+  // the same delay to rounding at any elevation, none at or below the horizon.
+  const SaastamoinenZenith z = saastamoinen_zenith(g);
+  for (double el : {0.05, 0.3, M_PI / 6, 1.2, M_PI / 2})
+    assert_near(saastamoinen_slant_m(z, std::sin(el)), saastamoinen_m(g, el), 1e-12);
+  assert_true(saastamoinen_slant_m(z, 0.0) == 0.0 && saastamoinen_m(g, 0.0) == 0.0);
+  assert_true(saastamoinen_slant_m(z, -0.1) == 0.0 && saastamoinen_m(g, -0.1) == 0.0);
 }
 
 // The zenith delays' height rate (what the solver carries a reused slant delay with) against

@@ -139,15 +139,16 @@ SaastamoinenZenith saastamoinen_zenith(const Geodetic &g, double pressure_pa,
   return z;
 }
 
-double saastamoinen_slant_m(const SaastamoinenZenith &z, double el) {
-  if (!z.in_range || el <= 0) return 0.0;
-  const double cos_z = std::cos(M_PI / 2.0 - el);
-  return z.dry_m / cos_z + z.wet_m / cos_z;
+double saastamoinen_slant_m(const SaastamoinenZenith &z, double sin_el) {
+  if (!z.in_range || sin_el <= 0) return 0.0;
+  return z.dry_m / sin_el + z.wet_m / sin_el;  // cos(z) = sin(el)
 }
 
 double saastamoinen_m(const Geodetic &g, double el, double pressure_pa, double temperature_k,
                       double rel_humidity) {
-  return saastamoinen_slant_m(saastamoinen_zenith(g, pressure_pa, temperature_k, rel_humidity), el);
+  if (el <= 0) return 0.0;  // where cos(pi/2 - el) may still round above 0
+  return saastamoinen_slant_m(saastamoinen_zenith(g, pressure_pa, temperature_k, rel_humidity),
+                              std::cos(M_PI / 2.0 - el));
 }
 
 Eigen::Vector3d rotate_earth(const Eigen::Vector3d &s, double tau_s) {

@@ -33,7 +33,8 @@ double saastamoinen_m(const Geodetic &g, double el_rad, double pressure_pa = kNa
                       double temperature_k = kNaN, double rel_humidity = 0.7);
 /// The same model split at the receiver: the zenith delays depend only on the station and
 /// its weather, so a solver computes them once per position and maps each line of sight.
-/// saastamoinen_m(g, el, ...) == saastamoinen_slant_m(saastamoinen_zenith(g, ...), el).
+/// saastamoinen_m(g, el, ...) == saastamoinen_slant_m(saastamoinen_zenith(g, ...), sin(el)):
+/// the slant takes the elevation's sine, which a solver has from the line of sight.
 struct SaastamoinenZenith {
   bool in_range = false;  ///< station height within -100 m .. 10 km
   double dry_m = 0, wet_m = 0;
@@ -44,7 +45,7 @@ struct SaastamoinenZenith {
 };
 SaastamoinenZenith saastamoinen_zenith(const Geodetic &g, double pressure_pa = kNaN,
                                        double temperature_k = kNaN, double rel_humidity = 0.7);
-double saastamoinen_slant_m(const SaastamoinenZenith &z, double el_rad);
+double saastamoinen_slant_m(const SaastamoinenZenith &z, double sin_el);
 
 /// Earth rotation during signal flight (Sagnac): rotates a satellite position computed in
 /// the ECEF frame of transmission time into the frame of reception, tau seconds later.

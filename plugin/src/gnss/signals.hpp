@@ -33,6 +33,7 @@ struct SatUse {
   std::array<char, 4> code{0, 0, 0, 0};  ///< the signal used ("C1C"), NUL-terminated
   double pseudorange_m = kNaN;
   double azimuth_rad = kNaN, elevation_rad = kNaN;
+  double sin_elevation = kNaN;  ///< from the line of sight, for the weights that use it
   double iono_m = 0, tropo_m = 0;
   /// Satellite at transmission, rotated into the reception-time frame, and its clock x c
   /// (with the signal's group delay): what the range was predicted from, so that carrier

@@ -486,7 +486,7 @@ bool NavFilter::update(const ObsEpoch &epoch, const NavContext &nav, const MetSa
       }
       meas.push_back({Kind::Phase, r.use_index, u.sat, range_h(st.amb, -1.0),
                       phase_m - model - x_(st.amb),
-                      std::pow(fc_.phase_sigma_m / std::max(0.1, std::sin(u.elevation_rad)), 2)});
+                      std::pow(fc_.phase_sigma_m / std::max(0.1, u.sin_elevation), 2)});
     }
     RangeRate rr;
     if (so && range_rate_row(*so, u, position(), cfg_, rr)) {

@@ -239,7 +239,7 @@ Pointing point(const Candidate &c, const Eigen::Vector3d &x, const Geometry &geo
     }
   }
   if (cfg.tropo == TropoModel::Saastamoinen) {
-    p.tropo_m = saastamoinen_slant_m(geometry.zenith, p.el_rad);
+    p.tropo_m = saastamoinen_slant_m(geometry.zenith, p.sin_el);
     if (p.tropo_m != 0) {
       p.up = frame.rotation.row(2).transpose();
       p.tropo_per_up_m = geometry.zenith.per_up_m / p.sin_el;
@@ -310,6 +310,7 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
       el = p.el_rad;
       u.azimuth_rad = az;
       u.elevation_rad = el;
+      u.sin_elevation = p.sin_el;
       if (!(el >= cfg.elevation_mask_rad)) {  // written so that a NaN elevation is masked too
         u.reject = "below elevation mask";
         continue;

@@ -87,10 +87,10 @@ bool range_rate_row(const SatObs &obs, const SatUse &u, const Eigen::Vector3d &r
   out.h_v = -k * e;
   out.y_mps = measured - (k * e.dot(vs) - kSpeedOfLight_mps * st.clock_drift_sps);
   const double cn0 = obs.get(scode);
-  const double el = std::isfinite(u.elevation_rad) ? u.elevation_rad : M_PI / 2;
+  const double sin_el = std::isfinite(u.sin_elevation) ? u.sin_elevation : 1.0;
   const double scale = std::isfinite(cn0) && cn0 > 0
                            ? std::pow(10.0, (45.0 - std::clamp(cn0, 20.0, 55.0)) / 20.0)
-                           : 1.0 / std::sqrt(std::max(0.05, std::sin(el)));
+                           : 1.0 / std::sqrt(std::max(0.05, sin_el));
   out.var_m2ps2 = std::pow(cfg.doppler_sigma_mps * scale, 2);
   return true;
 }
