@@ -23,6 +23,31 @@ static void test_recovers_truth(void **) {
   assert_int_equal(s.flags & (kFlagResidualFailed | kFlagSatExcluded | kFlagNoRaim), 0);
 }
 
+// An engine solves into the Solution it kept from the last epoch (its per-satellite buffer is
+// reused): nothing of a larger, faulted epoch before may show in the next one's answer.
+static void test_solve_into_reused_solution(void **) {
+  Scenario big = make(false);
+  big.epoch.sats[2].values[0].value += 60.0;  // excluded by RAIM, flagged
+  Scenario small = make(false);
+  small.epoch.sats.resize(5);
+  Solution kept;
+  solve_spp_into(big.epoch, big.nav, big.cfg, Eigen::Vector3d::Zero(), nullptr, nullptr, kept);
+  assert_true(kept.flags & kFlagSatExcluded);
+  solve_spp_into(small.epoch, small.nav, small.cfg, Eigen::Vector3d::Zero(), nullptr, nullptr,
+                 kept);
+  const Solution fresh = solve_spp(small.epoch, small.nav, small.cfg, Eigen::Vector3d::Zero());
+  assert_int_equal(kept.sats.size(), fresh.sats.size());
+  assert_int_equal(kept.flags, fresh.flags);
+  assert_int_equal(static_cast<int>(kept.mode), static_cast<int>(fresh.mode));
+  assert_true(kept.position_m == fresh.position_m && kept.chi2 == fresh.chi2);
+  assert_true(kept.hpl_m == fresh.hpl_m && kept.dop.gdop == fresh.dop.gdop);
+  for (size_t i = 0; i < fresh.sats.size(); ++i) {
+    assert_true(kept.sats[i].sat == fresh.sats[i].sat && kept.sats[i].used == fresh.sats[i].used);
+    assert_string_equal(kept.sats[i].reject, fresh.sats[i].reject);
+    assert_true(kept.sats[i].residual_m == fresh.sats[i].residual_m);
+  }
+}
+
 static void test_excludes_single_fault(void **) {
   Scenario sc = make(false);
   sc.epoch.sats[2].values[0].value += 60.0;  // a 60 m multipath-like fault
@@ -311,6 +336,7 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_recovers_truth),
       cmocka_unit_test(test_excludes_single_fault),
+      cmocka_unit_test(test_solve_into_reused_solution),
       cmocka_unit_test(test_too_few_and_bad_values),
       cmocka_unit_test(test_two_systems_isb),
       cmocka_unit_test(test_engine_order_and_seed),

@@ -21,6 +21,7 @@ struct apvt_engine {
   // The epoch handed to the engine, kept between calls so that its per-satellite buffers are
   // reused (a receiver calls apvt_solve at its epoch rate for months).
   apvt::ObsEpoch epoch;
+  apvt::Solution solution;  // and the engine's answer, for the same reason
 };
 
 namespace {
@@ -241,7 +242,7 @@ apvt_status apvt_solve(apvt_engine *e, const apvt_obs_epoch *in, apvt_solution *
       }
     }
     ep.sats.resize(n_sats);
-    apvt::Solution s;
+    apvt::Solution &s = e->solution;
     const apvt_status st = api_status(e->engine.solve(ep, s));
     if (st == APVT_ERR_OUT_OF_ORDER) return st;
     e->last_used.clear();

@@ -272,8 +272,8 @@ SolveStatus Engine::solve(const ObsEpoch &epoch, Solution &sol) {
     smoother_.apply(smoothed_, cfg_.spp);
     input = &smoothed_;
   }
-  sol = solve_spp(*input, nav_, cfg_.spp, last_position_m_, have_met_ ? &met_ : nullptr,
-                  cfg_.aiding ? &aid : nullptr);
+  solve_spp_into(*input, nav_, cfg_.spp, last_position_m_, have_met_ ? &met_ : nullptr,
+                 cfg_.aiding ? &aid : nullptr, sol);
   // Only a trusted fix seeds the next epoch: one flagged MIRROR_POSSIBLE (or failing the
   // residual test, or with a stale aid) may be the wrong one of two solutions, and starting
   // there would pull the next epoch's iteration towards it.

@@ -588,14 +588,18 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
     Normal N = Normal::Zero(n, n);
     Step b = Step::Zero(n);
     double chi2 = 0;
+    // A row is (pos, 1 in its clock column): the position block and the clock's row of the
+    // lower triangle by fixed loops (the sums, term by term in row order, of h h' w).
     const auto add_row = [&](const Eigen::Vector3d &pos, int clock_col, double v, double w) {
-      double h[5] = {pos.x(), pos.y(), pos.z(), 0, 0};
-      if (clock_col >= 0) h[clock_col] = 1.0;
-      for (int r = 0; r < n; ++r) {
-        if (h[r] == 0) continue;
-        const double wh = w * h[r];
+      for (int r = 0; r < 3; ++r) {
+        const double wh = w * pos[r];
         b(r) += wh * v;
-        for (int c = 0; c <= r; ++c) N(r, c) += wh * h[c];
+        for (int c = 0; c <= r; ++c) N(r, c) += wh * pos[c];
+      }
+      if (clock_col >= 0) {
+        b(clock_col) += w * v;
+        for (int c = 0; c < 3; ++c) N(clock_col, c) += w * pos[c];
+        N(clock_col, clock_col) += w;
       }
       chi2 += v * v * w;
     };
@@ -838,10 +842,9 @@ namespace {
 
 // The satellites of an epoch that have a selected signal, a plausible pseudorange and an
 // evaluable ephemeris; every satellite of a selected system gets its entry in sol.sats.
-std::vector<Candidate> candidates(const ObsEpoch &epoch, const NavContext &nav,
-                                  const SppConfig &cfg, Solution &sol) {
-  std::vector<Candidate> cands;
-  cands.reserve(epoch.sats.size());
+void candidates(const ObsEpoch &epoch, const NavContext &nav, const SppConfig &cfg, Solution &sol,
+                std::vector<Candidate> &cands) {
+  cands.clear();
   sol.sats.reserve(sol.sats.size() + epoch.sats.size());
   for (const SatObs &so : epoch.sats) {
     const int slot = system_slot(so.sat.sys, cfg);
@@ -905,8 +908,6 @@ std::vector<Candidate> candidates(const ObsEpoch &epoch, const NavContext &nav,
                      kSpeedOfLight_mps * (st.clock_s - group_delay_s(*eph, code)), st.variance_m2,
                      Pointing{}});
   }
-
-  return cands;
 }
 
 }  // namespace
@@ -915,7 +916,8 @@ std::vector<RangeRow> range_rows(const ObsEpoch &epoch, const NavContext &nav,
                                  const SppConfig &cfg, const Eigen::Vector3d &x,
                                  const MetSample *met, Solution &sol) {
   sol.sats.clear();
-  const std::vector<Candidate> cands = candidates(epoch, nav, cfg, sol);
+  std::vector<Candidate> cands;
+  candidates(epoch, nav, cfg, sol, cands);
   const double no_clock[2] = {0, 0};
   std::vector<RangeRow> out;
   for (const Row &r : linearise(cands, std::vector<bool>(cands.size(), false), x, no_clock,
@@ -938,8 +940,22 @@ std::vector<RangeRow> range_rows(const ObsEpoch &epoch, const NavContext &nav,
 Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig &cfg,
                    const Eigen::Vector3d &seed, const MetSample *met, const AidingInput *aid) {
   Solution sol;
+  solve_spp_into(epoch, nav, cfg, seed, met, aid, sol);
+  return sol;
+}
+
+void solve_spp_into(const ObsEpoch &epoch, const NavContext &nav, const SppConfig &cfg,
+                    const Eigen::Vector3d &seed, const MetSample *met, const AidingInput *aid,
+                    Solution &sol) {
+  std::vector<SatUse> sats = std::move(sol.sats);
+  sats.clear();
+  sol = Solution{};
+  sol.sats = std::move(sats);
   sol.time = epoch.time;
-  const std::vector<Candidate> cands = candidates(epoch, nav, cfg, sol);
+  // The candidate lists live as long as the thread: a solve allocates nothing for them once
+  // it has seen its largest epoch (solve_spp does not recurse).
+  thread_local std::vector<Candidate> cands, aided;
+  candidates(epoch, nav, cfg, sol, cands);
 
   Eigen::Vector3d x0 = seed.norm() > kMinValidRadius_m ? seed : Eigen::Vector3d::Zero();
 
@@ -958,7 +974,7 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
     }
   }
   if (!full_good) {
-    std::vector<Candidate> aided = cands;
+    aided = cands;
     if (aid)
       for (Candidate &c : aided)
         for (const auto &b : aid->range_bias_m)
@@ -983,7 +999,7 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
   }
 
   sol.flags |= chosen.flags;
-  if (!chosen.fit.ok) return sol;
+  if (!chosen.fit.ok) return;
   const Fit &fit = chosen.fit;
   if (chosen.excluded_cand != SIZE_MAX)
     sol.sats[cands[chosen.excluded_cand].use_index].reject = "excluded by RAIM";
@@ -1073,7 +1089,6 @@ Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig
                             kFlagPlAboveAlert;
   sol.valid = solved && !(sol.flags & distrust);
   sol.trusted = solved && !(sol.flags & (distrust & ~kFlagPlAboveAlert));
-  return sol;
 }
 
 double paper_ellipsoid_height_m(const Eigen::Vector3d &x) {

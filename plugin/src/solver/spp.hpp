@@ -177,6 +177,11 @@ struct NavContext {
 Solution solve_spp(const ObsEpoch &epoch, const NavContext &nav, const SppConfig &cfg,
                    const Eigen::Vector3d &seed, const MetSample *met = nullptr,
                    const AidingInput *aid = nullptr);
+/// The same into sol, whose per-satellite buffer is kept for the next epoch's report (an
+/// engine solves at its epoch rate for months; no allocation once it has seen its largest).
+void solve_spp_into(const ObsEpoch &epoch, const NavContext &nav, const SppConfig &cfg,
+                    const Eigen::Vector3d &seed, const MetSample *met, const AidingInput *aid,
+                    Solution &sol);
 
 /// Tests only: linearise the model again at every step, where the solver would carry the
 /// rows along a step inside the pointing's reuse radius (to compare both on one thread).
