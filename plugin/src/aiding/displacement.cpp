@@ -71,14 +71,10 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &r
             });
   const bool chained =
       have_prev_ && epoch.time - prev_time_ > 0 && epoch.time - prev_time_ <= cfg_.max_gap_s;
-  struct Obs {
-    Eigen::Vector3d los;
-    double y;
-  };
-  std::vector<Obs> obs;
-  std::vector<SatId> ids;
-  obs.reserve(now.size());
-  ids.reserve(now.size());
+  std::vector<Obs> &obs = obs_;
+  std::vector<SatId> &ids = ids_;
+  obs.clear();
+  ids.clear();
   if (chained) {
     for (const auto &kv : now) {
       const auto it = find(prev_, kv.first);

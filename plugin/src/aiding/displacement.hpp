@@ -56,6 +56,13 @@ class CarrierDisplacement {
   // runs every epoch, and a map allocated a node per satellite).
   using Sats = std::vector<std::pair<SatId, Sat>>;
   Sats prev_, now_;
+  // An update's between-epoch rows (line of sight, carrier change) and their satellites.
+  struct Obs {
+    Eigen::Vector3d los;
+    double y;
+  };
+  std::vector<Obs> obs_;
+  std::vector<SatId> ids_;
 };
 
 }  // namespace apvt

@@ -852,7 +852,8 @@ void candidates(const ObsEpoch &epoch, const NavContext &nav, const SppConfig &c
     SatUse u;
     u.sat = so.sat;
     const char *code = select_code(so, cfg, u.pseudorange_m);
-    if (code) std::strncpy(u.code.data(), code, u.code.size() - 1);
+    // Codes are at most three characters (select_code returns the list's own strings).
+    for (size_t i = 0; code && i < 3 && code[i]; ++i) u.code[i] = code[i];
     const size_t idx = sol.sats.size();
     if (!code) {
       u.reject = "no selected signal";
