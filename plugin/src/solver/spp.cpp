@@ -261,12 +261,12 @@ namespace {
 // One linearisation at x: residuals, line-of-sight vectors and variances of every candidate
 // that passes the elevation mask (the mask needs a position, so the first iterations from the
 // Earth's centre use every candidate, as any cold-start solver must).
-std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vector<bool> &excluded,
-                           const Eigen::Vector3d &x, const double clock_m[2], const ObsEpoch &epoch,
-                           const NavContext &nav, const SppConfig &cfg, const MetSample *met,
-                           Solution &sol) {
+void linearise(const std::vector<Candidate> &cands, const std::vector<bool> &excluded,
+               const Eigen::Vector3d &x, const double clock_m[2], const ObsEpoch &epoch,
+               const NavContext &nav, const SppConfig &cfg, const MetSample *met, Solution &sol,
+               std::vector<Row> &rows) {
   ++linearisation_count;
-  std::vector<Row> rows;
+  rows.clear();
   rows.reserve(cands.size());
   Geometry g{x.norm() > kMinValidRadius_m, {}, {}};
   bool have_frame = false;
@@ -340,7 +340,6 @@ std::vector<Row> linearise(const std::vector<Candidate> &cands, const std::vecto
     }
     rows.push_back({k, los, v, var, noise, grad, range});
   }
-  return rows;
 }
 
 // What a fit adds to the satellite rows: clock pseudo-observations and a height row.
@@ -406,9 +405,18 @@ struct AidRow {
   double v = 0, w = 0;
 };
 
-std::vector<AidRow> aiding_rows(const ModeSpec &spec, const AidingInput *aid, const Fit &f,
-                                const int col_of_sys[2], const SppConfig &cfg) {
-  std::vector<AidRow> rows;
+// At most a clock per system and the height: on the stack (an iteration builds them each step).
+struct AidRows {
+  AidRow row[3];
+  int n = 0;
+  void push_back(const AidRow &r) { row[n++] = r; }
+  const AidRow *begin() const { return row; }
+  const AidRow *end() const { return row + n; }
+};
+
+AidRows aiding_rows(const ModeSpec &spec, const AidingInput *aid, const Fit &f,
+                    const int col_of_sys[2], const SppConfig &cfg) {
+  AidRows rows;
   if (spec.clock)
     for (int s = 0; s < 2; ++s) {
       if (!f.sys_used[s]) continue;
@@ -556,7 +564,7 @@ Fit iterate(const std::vector<Candidate> &cands, const std::vector<bool> &exclud
   bool carried = false;  // f.rows already describe f.x: carried along the last step
   for (int it = 0; it < cfg.max_iterations; ++it) {
     f.iterations = it + 1;
-    if (!carried) f.rows = linearise(cands, excluded, f.x, f.clock_m, epoch, nav, cfg, met, sol);
+    if (!carried) linearise(cands, excluded, f.x, f.clock_m, epoch, nav, cfg, met, sol, f.rows);
     carried = false;
     f.sys_used[0] = f.sys_used[1] = false;
     for (const Row &r : f.rows) f.sys_used[cands[r.cand].sys_slot] = true;
@@ -921,8 +929,10 @@ std::vector<RangeRow> range_rows(const ObsEpoch &epoch, const NavContext &nav,
   candidates(epoch, nav, cfg, sol, cands);
   const double no_clock[2] = {0, 0};
   std::vector<RangeRow> out;
-  for (const Row &r : linearise(cands, std::vector<bool>(cands.size(), false), x, no_clock,
-                                epoch, nav, cfg, met, sol)) {
+  std::vector<Row> rows;
+  linearise(cands, std::vector<bool>(cands.size(), false), x, no_clock, epoch, nav, cfg, met, sol,
+            rows);
+  for (const Row &r : rows) {
     const Candidate &c = cands[r.cand];
     RangeRow o;
     o.use_index = c.use_index;
@@ -1007,8 +1017,10 @@ void solve_spp_into(const ObsEpoch &epoch, const NavContext &nav, const SppConfi
   // The per-satellite report must describe the chosen fit, not the last trial; linearise
   // leaves the excluded satellite's entry alone. (Pseudoranges do not enter the report, so the
   // aided candidates' last linearisation is the same report as the original ones' would be.)
-  if (!(fit.converged && fit.final_linearisation == linearisation_count))
-    linearise(cands, chosen.excluded, fit.x, fit.clock_m, epoch, nav, cfg, met, sol);
+  if (!(fit.converged && fit.final_linearisation == linearisation_count)) {
+    std::vector<Row> rows;  // the report is what is wanted here, not the rows
+    linearise(cands, chosen.excluded, fit.x, fit.clock_m, epoch, nav, cfg, met, sol, rows);
+  }
   sol.position_m = fit.x;
   sol.clock_bias_m = fit.sys_used[0] ? fit.clock_m[0] : fit.clock_m[1];
   sol.isb_m = (fit.sys_used[0] && fit.sys_used[1]) ? fit.clock_m[1] - fit.clock_m[0] : 0.0;

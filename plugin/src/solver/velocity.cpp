@@ -100,8 +100,9 @@ VelocityFix solve_velocity(const ObsEpoch &epoch, const Solution &sol, const Spp
   VelocityFix out;
   if (sol.mode == SolutionMode::None || !sol.position_m.allFinite()) return out;
   const Eigen::Vector3d r = sol.position_m;
-  std::vector<DopplerRow> rows;
-  rows.reserve(sol.sats.size() + 2);
+  // Per thread, so that an epoch allocates nothing once the largest was seen (no recursion).
+  thread_local std::vector<DopplerRow> rows;
+  rows.clear();
   SatObsCursor obs(epoch);  // the report lists the epoch's satellites in its order
   for (const SatUse &u : sol.sats) {
     if (!u.used || !std::isfinite(u.pseudorange_m)) continue;
@@ -138,7 +139,8 @@ VelocityFix solve_velocity(const ObsEpoch &epoch, const Solution &sol, const Spp
     out.up_aided = true;
   }
   if (rows.size() < 4) return out;
-  std::vector<bool> skip(rows.size(), false);
+  thread_local std::vector<bool> skip;
+  skip.assign(rows.size(), false);
   Eigen::Vector4d x = Eigen::Vector4d::Zero();
   Eigen::Matrix4d cov = Eigen::Matrix4d::Zero();
   if (!solve_rows(rows, skip, x, cov)) return out;
