@@ -134,6 +134,73 @@ void test_hatch_restarts(void **) {
   assert_near(e.sats[0].get("C1C"), code_at(600), 0.0);
 }
 
+// Filters are per satellite and signal: three satellites (two with PRN 7, of GPS and BDS),
+// listed in a different order every epoch and one of them with a second signal, each smooth
+// their own range; a slip on one restarts that filter alone, and an arc that ends takes only
+// its own filter.
+void test_hatch_filters_apart(void **) {
+  CarrierSmoother sm(SmootherConfig{100.0});
+  SppConfig cfg = gps_only();
+  cfg.use_bds = true;
+  const SatId sats[3] = {{Sys::GPS, 7}, {Sys::BDS, 7}, {Sys::GPS, 8}};
+  auto range_of = [](int k, int i) { return range_m(i) + 1.0e6 * (k + 1); };
+  auto noisy = [&](int k, int i) { return range_of(k, i) + (i % 2 ? 1.0 : -1.0); };
+  auto epoch = [&](int i) {
+    ObsEpoch e;
+    e.time = kT0 + static_cast<double>(i);
+    for (int j = 0; j < 3; ++j) {
+      const int k = (j + i) % 3;  // the order rotates
+      SatObs so;
+      so.sat = sats[k];
+      const double slip_m = k == 1 && i >= 200 ? 100 * kLambdaL1_m : 0.0;  // BDS 7 slips at 200
+      const double carrier_cycles = (range_of(k, i) + kAmbiguity_m + slip_m) / kLambdaL1_m;
+      if (sats[k].sys == Sys::BDS) {
+        so.values.push_back(value("C2I", noisy(k, i)));
+        so.values.push_back(value("L2I", carrier_cycles * kLambdaL1_m * 1561.098e6 / 299792458.0));
+      } else {
+        so.values.push_back(value("C1C", noisy(k, i)));
+        so.values.push_back(value("L1C", carrier_cycles));
+      }
+      e.sats.push_back(so);
+    }
+    return e;
+  };
+  auto smoothed = [](const ObsEpoch &e, const SatId &sat) {
+    for (const SatObs &so : e.sats)
+      if (so.sat == sat) return so.get(sat.sys == Sys::BDS ? "C2I" : "C1C");
+    return kNaN;
+  };
+  for (int i = 0; i < 200; ++i) {
+    ObsEpoch e = epoch(i);
+    sm.apply(e, cfg);
+    if (i > 150)
+      for (int k = 0; k < 3; ++k) assert_near(smoothed(e, sats[k]), range_of(k, i), 0.05);
+  }
+  assert_int_equal(sm.restarts(), 0);
+  assert_int_equal(sm.entries(), 3);
+  ObsEpoch slip = epoch(200);
+  sm.apply(slip, cfg);
+  assert_int_equal(sm.restarts(), 1);
+  assert_near(smoothed(slip, sats[1]), noisy(1, 200), 1e-9);  // raw again
+  assert_near(smoothed(slip, sats[0]), range_of(0, 200), 0.05);
+  assert_near(smoothed(slip, sats[2]), range_of(2, 200), 0.05);
+  // GPS 8 is not seen for longer than kForget_s while the others go on every 60 s: its filter
+  // goes, the others stay (a 100 s window at 60 s is two epochs: the code's +-1 m noise
+  // halved at best, each within it of its own range, 1e6 m from the others').
+  for (int i = 260; i <= 200 + static_cast<int>(CarrierSmoother::kForget_s) + 60; i += 60) {
+    ObsEpoch e = epoch(i);
+    e.sats.erase(std::remove_if(e.sats.begin(), e.sats.end(),
+                                [&](const SatObs &so) { return so.sat == sats[2]; }),
+                 e.sats.end());
+    sm.forget_unseen(e.time);
+    sm.apply(e, cfg);
+    assert_near(smoothed(e, sats[0]), range_of(0, i), 1.0);
+    assert_near(smoothed(e, sats[1]), range_of(1, i), 1.0);
+  }
+  assert_int_equal(sm.restarts(), 1);
+  assert_int_equal(sm.entries(), 2);
+}
+
 void test_hatch_divergence(void **) {
   // The ionosphere grows at 1 mm/s: code delayed, carrier advanced. An exponential filter with
   // gain 1/N lags a ramp of the code-carrier difference (2 r per second) by (N - 1) s:
@@ -343,6 +410,7 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_hatch_noise),
       cmocka_unit_test(test_hatch_restarts),
+      cmocka_unit_test(test_hatch_filters_apart),
       cmocka_unit_test(test_hatch_divergence),
       cmocka_unit_test(test_hatch_model_change),
       cmocka_unit_test(test_displacement_recovers_motion),

@@ -718,6 +718,23 @@ static void test_sat_obs_cursor(void **) {
   assert_ptr_equal(in_order.find({Sys::GPS, 12}), &ep.sats[4]);  // a miss moves nothing
 }
 
+// Per-satellite state in a sorted vector: inserted in any order it stays sorted, a second
+// insert of a key gives the stored value back, and a key never inserted is not found.
+static void test_sorted_entries(void **) {
+  std::vector<std::pair<SatId, int>> v;
+  for (const SatId s : {SatId{Sys::BDS, 3}, SatId{Sys::GPS, 12}, SatId{Sys::GPS, 3}})
+    insert_sorted(v, s) = s.prn * 10 + static_cast<int>(s.sys);
+  assert_int_equal(v.size(), 3);
+  assert_true(std::is_sorted(v.begin(), v.end(),
+                             [](const auto &a, const auto &b) { return a.first < b.first; }));
+  insert_sorted(v, SatId{Sys::GPS, 12}) += 1;
+  assert_int_equal(v.size(), 3);
+  assert_int_equal(find_sorted(v, SatId{Sys::GPS, 12})->second, 121);
+  assert_int_equal(find_sorted(v, SatId{Sys::BDS, 3})->second, 31);
+  assert_true(find_sorted(v, SatId{Sys::GPS, 7}) == v.end());
+  assert_true(find_sorted(v, SatId{Sys::BDS, 12}) == v.end());
+}
+
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_line_reader_long_lines_and_crlf),
@@ -739,6 +756,7 @@ int main() {
       cmocka_unit_test(test_f14_3_matches_general_reader),
       cmocka_unit_test(test_obs_keep_systems),
       cmocka_unit_test(test_sat_obs_cursor),
+      cmocka_unit_test(test_sorted_entries),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -12,17 +12,6 @@
 
 namespace apvt {
 
-namespace {
-
-template <class V>
-auto find(V &v, const SatId &sat) {
-  const auto it = std::lower_bound(v.begin(), v.end(), sat,
-                                   [](const auto &e, const SatId &s) { return e.first < s; });
-  return it != v.end() && it->first == sat ? it : v.end();
-}
-
-}  // namespace
-
 void CarrierDisplacement::note(const ObsEpoch &epoch) {
   if (epoch.flag == 1) {
     reset();
@@ -31,7 +20,7 @@ void CarrierDisplacement::note(const ObsEpoch &epoch) {
   for (const SatObs &so : epoch.sats)
     for (const ObsValue &v : so.values)
       if (v.code[0] == 'L' && (v.lli & 1u)) {
-        const auto it = find(prev_, so.sat);
+        const auto it = find_sorted(prev_, so.sat);
         if (it != prev_.end()) prev_.erase(it);
       }
 }
@@ -77,7 +66,7 @@ bool CarrierDisplacement::update(const ObsEpoch &epoch, const Eigen::Vector3d &r
   ids.clear();
   if (chained) {
     for (const auto &kv : now) {
-      const auto it = find(prev_, kv.first);
+      const auto it = find_sorted(prev_, kv.first);
       if (it == prev_.end()) continue;
       const Sat &a = it->second, &b = kv.second;
       // Range change if the receiver had not moved, and the modelled satellite clock,

@@ -7,6 +7,23 @@
 
 namespace apvt {
 
+namespace {
+
+// System, PRN and up to three characters of the code, ordered as the pair would be.
+uint64_t filter_key(const SatId &sat, const char *code) {
+  uint64_t k = static_cast<uint64_t>(sat.sys) << 56 |
+               (static_cast<uint64_t>(static_cast<uint32_t>(sat.prn)) & 0xffffffu) << 24;
+  for (int i = 0; i < 3 && code[i]; ++i)
+    k |= static_cast<uint64_t>(static_cast<unsigned char>(code[i])) << (16 - 8 * i);
+  return k;
+}
+
+SatId filter_sat(uint64_t key) {
+  return {static_cast<Sys>(key >> 56), static_cast<int>(key >> 24 & 0xffffffu)};
+}
+
+}  // namespace
+
 void CarrierSmoother::apply(ObsEpoch &epoch, const SignalSelection &signals) {
   if (!enabled()) return;
   // A receiver power failure (RINEX epoch flag 1) breaks every carrier.
@@ -24,25 +41,29 @@ void CarrierSmoother::apply(ObsEpoch &epoch, const SignalSelection &signals) {
       if (!code_value && has_code(v, code_name.data())) code_value = &v;
       if (!carrier_value && has_code(v, carrier)) carrier_value = &v;
     }
-    const auto key = std::make_pair(so.sat, code_name);
+    const uint64_t key = filter_key(so.sat, code_name.data());
     const double f_hz = code_frequency_hz(so.sat.sys, carrier);
     // No carrier this epoch while the code is there: tracking of the phase was lost, and what
     // comes back may carry a slip no test can see (the carrier differences need the epoch
     // before), so the filter starts again. Raw code stands meanwhile.
     if (!code_value || !carrier_value || !std::isfinite(carrier_value->value) ||
         carrier_value->value == 0.0 || !(f_hz > 0)) {
-      if (state_.erase(key)) ++restarts_;
+      const auto gone = find_sorted(state_, key);
+      if (gone != state_.end()) {
+        state_.erase(gone);
+        ++restarts_;
+      }
       continue;
     }
     const double carrier_m = carrier_value->value * kSpeedOfLight_mps / f_hz;
-    auto it = state_.find(key);
+    auto it = find_sorted(state_, key);
     bool restart = it == state_.end();
     double dt_s = 0.0, iono_change_m = 0.0;
     if (!restart) {
       const State &st = it->second;
       dt_s = epoch.time - st.t;
       // The carrier is advanced by the ionosphere as much as the code is delayed.
-      const auto io = iono_.find(so.sat);
+      const auto io = find_sorted(iono_, so.sat);
       if (cfg_.model_divergence && io != iono_.end() && epoch.time - io->second.t <= cfg_.max_gap_s)
         iono_change_m = io->second.rate_mps * dt_s;
       const double predicted_m = st.smoothed_m + (carrier_m - st.carrier_m) + 2.0 * iono_change_m;
@@ -53,7 +74,7 @@ void CarrierSmoother::apply(ObsEpoch &epoch, const SignalSelection &signals) {
     }
     if (!slipped_.empty()) slipped_.erase(so.sat);
     if (restart) {
-      state_[key] = State{epoch.time, carrier_m, code_m, 1};
+      insert_sorted(state_, key) = State{epoch.time, carrier_m, code_m, 1};
       continue;  // the raw code stands for the first epoch of an arc
     }
     State &st = it->second;
@@ -79,14 +100,13 @@ void CarrierSmoother::reset() {
 }
 
 void CarrierSmoother::forget_unseen(const GpsTime &t) {
-  for (auto it = state_.begin(); it != state_.end();)
-    it = t - it->second.t > kForget_s ? state_.erase(it) : std::next(it);
-  for (auto it = iono_.begin(); it != iono_.end();)
-    it = t - it->second.t > kForget_s ? iono_.erase(it) : std::next(it);
+  const auto stale = [&](const auto &e) { return t - e.second.t > kForget_s; };
+  state_.erase(std::remove_if(state_.begin(), state_.end(), stale), state_.end());
+  iono_.erase(std::remove_if(iono_.begin(), iono_.end(), stale), iono_.end());
   // A pending slip matters only to a filter that still exists.
   for (auto it = slipped_.begin(); it != slipped_.end();) {
     const bool has_filter = std::any_of(state_.begin(), state_.end(),
-                                        [&](const auto &kv) { return kv.first.first == *it; });
+                                        [&](const auto &e) { return filter_sat(e.first) == *it; });
     it = has_filter ? std::next(it) : slipped_.erase(it);
   }
 }
@@ -99,9 +119,9 @@ void CarrierSmoother::observe(const GpsTime &t, const std::vector<SatUse> &sats)
   if (!enabled() || !cfg_.model_divergence) return;
   for (const SatUse &u : sats) {
     if (!u.used) continue;
-    auto it = iono_.find(u.sat);
+    auto it = find_sorted(iono_, u.sat);
     if (it == iono_.end()) {
-      iono_[u.sat] = Iono{t, u.iono_m, 0.0};
+      insert_sorted(iono_, u.sat) = Iono{t, u.iono_m, 0.0};
       continue;
     }
     Iono &io = it->second;

@@ -8,10 +8,10 @@
 // whole-day mean east error of ESBC's GPS fixes by 0.18 m.
 #pragma once
 
-#include <array>
-#include <map>
+#include <cstdint>
 #include <set>
-#include <string>
+#include <utility>
+#include <vector>
 
 #include "gnss/signals.hpp"
 #include "gnss/types.hpp"
@@ -73,11 +73,13 @@ class CarrierSmoother {
     double delay_m = 0;
     double rate_mps = 0;
   };
-  std::map<SatId, Iono> iono_;
+  // Both sorted (find_sorted): every satellite is looked up each epoch.
+  std::vector<std::pair<SatId, Iono>> iono_;
   std::set<SatId> slipped_;
   SmootherConfig cfg_;
-  // Keyed by satellite and signal code ("C1C", NUL-padded): no string to build per epoch.
-  std::map<std::pair<SatId, std::array<char, 4>>, State> state_;
+  // Keyed by satellite and signal code packed in one integer (filter_key): no string to
+  // build and one comparison a step of the search.
+  std::vector<std::pair<uint64_t, State>> state_;
   long restarts_ = 0;
 };
 

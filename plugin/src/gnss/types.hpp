@@ -3,6 +3,7 @@
 // (RINEX today, the LCM bus later).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -112,6 +113,26 @@ class SatObsCursor {
   const ObsEpoch &epoch_;
   size_t next_ = 0;
 };
+
+/// The entry of a vector of (key, value) pairs sorted by key, or end(). Per-satellite state
+/// kept across epochs is held so: it is searched for every satellite of every epoch and
+/// changes only when an arc starts or ends (a map allocated a node per entry and chased
+/// pointers per search).
+template <class V, class K>
+auto find_sorted(V &v, const K &key) {
+  const auto it = std::lower_bound(v.begin(), v.end(), key,
+                                   [](const auto &e, const K &k) { return e.first < k; });
+  return it != v.end() && it->first == key ? it : v.end();
+}
+
+/// The value stored under key in such a vector, inserted in order if there was none.
+template <class V, class K>
+auto &insert_sorted(V &v, const K &key) {
+  auto it = std::lower_bound(v.begin(), v.end(), key,
+                             [](const auto &e, const K &k) { return e.first < k; });
+  if (it == v.end() || !(it->first == key)) it = v.insert(it, {key, {}});
+  return it->second;
+}
 
 /// One meteorological sample. SI units: the RINEX hPa / degC are converted when read.
 struct MetSample {
