@@ -9,7 +9,8 @@ namespace apvt {
 
 namespace {
 
-// System, PRN and up to three characters of the code, ordered as the pair would be.
+// System, PRN and up to three characters of the code, ordered as the pair would be for every
+// PRN an epoch can carry (the C API's 8 bits, RINEX's two digits; 24 bits are kept).
 uint64_t filter_key(const SatId &sat, const char *code) {
   uint64_t k = static_cast<uint64_t>(sat.sys) << 56 |
                (static_cast<uint64_t>(static_cast<uint32_t>(sat.prn)) & 0xffffffu) << 24;

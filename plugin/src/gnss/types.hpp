@@ -114,22 +114,27 @@ class SatObsCursor {
   size_t next_ = 0;
 };
 
+/// The first entry of a vector of (key, value) pairs sorted by key whose key is not below key.
+template <class V, class K>
+auto lower_bound_key(V &v, const K &key) {
+  return std::lower_bound(v.begin(), v.end(), key,
+                          [](const auto &e, const K &k) { return e.first < k; });
+}
+
 /// The entry of a vector of (key, value) pairs sorted by key, or end(). Per-satellite state
 /// kept across epochs is held so: it is searched for every satellite of every epoch and
 /// changes only when an arc starts or ends (a map allocated a node per entry and chased
 /// pointers per search).
 template <class V, class K>
 auto find_sorted(V &v, const K &key) {
-  const auto it = std::lower_bound(v.begin(), v.end(), key,
-                                   [](const auto &e, const K &k) { return e.first < k; });
+  const auto it = lower_bound_key(v, key);
   return it != v.end() && it->first == key ? it : v.end();
 }
 
 /// The value stored under key in such a vector, inserted in order if there was none.
 template <class V, class K>
 auto &insert_sorted(V &v, const K &key) {
-  auto it = std::lower_bound(v.begin(), v.end(), key,
-                             [](const auto &e, const K &k) { return e.first < k; });
+  auto it = lower_bound_key(v, key);
   if (it == v.end() || !(it->first == key)) it = v.insert(it, {key, {}});
   return it->second;
 }
